@@ -1,0 +1,5 @@
+import sys
+
+from fragility.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``fragility`` subcommand (see :mod:`fragility.cli`)."""
