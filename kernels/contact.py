@@ -1,0 +1,499 @@
+"""Wheel-rail contact as Taichi functions: trace, searches, penetration, stiffness, creep forces.
+
+The algorithm (contact trace, vertical and normal search, segment search, refinement, Eqs. 1–9)
+is described once in :mod:`kernels.contact_numpy`, the independent NumPy twin used by the tests;
+this module follows it step by step, as a serial scan over the wheel samples inside whatever
+parallel loop the caller runs (one case per iteration). On top of it come the tangential forces:
+
+* creepages from the wheelset's motion: the velocity of the wheel material point at the contact,
+  v_O + omega x (P - O) with omega = (V / r0) l + roll rate e_X + yaw rate e_Z, minus the rail's
+  velocity, resolved on (e_X, t2, n_c) and divided by V; spin = omega . n_c / V;
+* Kalker's linear theory (physics_facts.md §7.2): F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp,
+  M_z = f23 xi_y - f33 xi_sp, f11 = G a b C11, f22 = G a b C22, f23 = G (ab)^1.5 C23,
+  f33 = G (ab)^2 C33, C_ij from a/b (:mod:`kernels.hertz`);
+* Shen–Hedrick–Elkins saturation (§7.3) scaling F_x, F_y and M_z alike;
+* the patch force on the wheel F = N n_c + F_x e_X + F_y t2 (seed Eq. 11) and its moment about
+  the wheelset centre (P - O) x F + M_z n_c, summed over patches and wheels (seed Eqs. 10, 15);
+  the rail receives the opposite force at the contact point (seed Eq. 19).
+
+Packed tables: ``tf`` (float64) and ``tin`` (int32) from
+:func:`kernels.contact_tables.build_tables`; slot indices are compile-time constants.
+Outputs per contact go to ``out[i_case, side, slot, field]`` (fields
+:data:`kernels.contact_tables.CONTACT_FIELDS`).
+"""
+
+
+import numpy as np
+import taichi as ti
+
+from kernels import runtime
+from kernels.contact_tables import (C, MAX_CONTACTS, N_CONTACT_FIELDS, N_STATE, N_TOTAL, PF, PI, S,
+                                    ContactTables)
+
+NEWTON_VERTICAL = 3
+NEWTON_NORMAL = 4
+
+
+# ------------------------------------------------------------------------------ profile lookups
+@ti.func
+def rail_profile(tf: ti.template(), tin: ti.template(), x):
+    """Rail height and slope at local x (m): cubic Hermite, linear beyond the sampled span."""
+    n = tin[PI["n_rail"]]
+    x0 = tf[PF["rail_x0"]]
+    dx = tf[PF["rail_dx"]]
+    oz = tin[PI["r_z"]]
+    odz = tin[PI["r_dz"]]
+    u = (x - x0) / dx
+    f = 0.0
+    fp = 0.0
+    inside = 0
+    if u < 0.0:
+        f = tf[oz] + tf[odz] * (x - x0)
+        fp = tf[odz]
+    elif u > n - 1:
+        f = tf[oz + n - 1] + tf[odz + n - 1] * (x - (x0 + (n - 1) * dx))
+        fp = tf[odz + n - 1]
+    else:
+        inside = 1
+        i = ti.min(ti.cast(ti.floor(u), ti.i32), n - 2)
+        t = u - i
+        t2 = t * t
+        t3 = t2 * t
+        z0 = tf[oz + i]
+        z1 = tf[oz + i + 1]
+        d0 = tf[odz + i] * dx
+        d1 = tf[odz + i + 1] * dx
+        f = (2 * t3 - 3 * t2 + 1) * z0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * z1 + (t3 - t2) * d1
+        fp = ((6 * t2 - 6 * t) * z0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * z1
+              + (3 * t2 - 2 * t) * d1) / dx
+    return f, fp, inside
+
+
+@ti.func
+def line_to_rail(tf: ti.template(), tin: ti.template(), px, pz, ux, uz, lam0, iters):
+    """Newton for lam: p + lam u (rail local frame) on the rail surface."""
+    lam = lam0
+    for _ in range(iters):
+        f, fp, _ins = rail_profile(tf, tin, px + lam * ux)
+        lam = lam - (pz + lam * uz - f) / (uz - fp * ux)
+    _f, _fp, inside = rail_profile(tf, tin, px + lam * ux)
+    return lam, px + lam * ux, inside
+
+
+@ti.func
+def wheel_sample(tf: ti.template(), tin: ti.template(), k, sigma):
+    """Profile x (m), axle coordinate d, rolling radius r and slope t = dr/dd of wheel sample k."""
+    x = tf[PF["wheel_x0"]] + k * tf[PF["wheel_dx"]]
+    d = sigma * (tf[PF["b0"]] + x)
+    r = tf[PF["r0"]] + tf[tin[PI["w_h"]] + k]
+    t = sigma * tf[tin[PI["w_slope"]] + k]
+    return x, d, r, t
+
+
+@ti.func
+def trace_point(tf: ti.template(), d, r, t, Yw, Zw, lx, ly, lz):
+    """Contact-trace point and outward wheel normal in the track frame (seed Eqs. 1–2)."""
+    D = 1.0 - lx * lx
+    s = ti.sqrt(ti.max(1.0 - lx * lx * (1.0 + t * t), 0.0))
+    rho_x = t * lx
+    rho_y = (-t * lx * lx * ly + lz * s) / D
+    rho_z = (-t * lx * lx * lz - ly * s) / D
+    X = d * lx + r * rho_x
+    Y = Yw + d * ly + r * rho_y
+    Z = tf[PF["r0"]] + Zw + d * lz + r * rho_z
+    q = ti.sqrt(1.0 + t * t)
+    return X, Y, Z, (rho_y - t * ly) / q, (rho_z - t * lz) / q
+
+
+@ti.func
+def penetrations(tf: ti.template(), tin: ti.template(), Y, Z, nY, nZ, sigma, rdY, rdZ, cg, sg):
+    """Vertical and normal penetration of a trace point, the rail local x of each, validity."""
+    Yt = sigma * (Y - rdY) - tf[PF["rail_y0"]]
+    Zt = Z - rdZ - tf[PF["rail_z0"]]
+    px = Yt * cg + Zt * sg
+    pz = -Yt * sg + Zt * cg
+    f0, _fp, _ins = rail_profile(tf, tin, px)
+    lam_v, xv, in_v = line_to_rail(tf, tin, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
+    ux = -sigma * nY * cg - nZ * sg
+    uz = sigma * nY * sg - nZ * cg
+    lam_n, xn, _in_n = line_to_rail(tf, tin, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
+    return lam_v, lam_n, xv, xn, in_v
+
+
+@ti.func
+def parabola_offset(m_prev, m0, m_next):
+    s = 0.0
+    den = m_prev - 2.0 * m0 + m_next
+    if den < 0.0:
+        s = ti.min(ti.max(0.5 * (m_prev - m_next) / den, -0.5), 0.5)
+    return s
+
+
+@ti.func
+def on_parabola(m_prev, m0, m_next, s):
+    return m0 + 0.5 * s * (m_next - m_prev) + 0.5 * s * s * (m_next - 2.0 * m0 + m_prev)
+
+
+@ti.func
+def hertz_lookup(tf: ti.template(), tin: ti.template(), cos_th):
+    """(g, m, n, S) of the Hertz ellipse at cos(theta) (:mod:`kernels.hertz`)."""
+    nh = tin[PI["n_hertz"]]
+    th = ti.acos(ti.min(ti.max(cos_th, 0.0), 1.0))
+    u = ti.min(ti.max((th - tf[PF["hertz_th0"]]) / tf[PF["hertz_dth"]], 0.0), nh - 1.000001)
+    i = ti.cast(ti.floor(u), ti.i32)
+    w = u - i
+    og = tin[PI["h_g"]]
+    om = tin[PI["h_m"]]
+    on = tin[PI["h_n"]]
+    os_ = tin[PI["h_s"]]
+    g = tf[og + i] * (1.0 - w) + tf[og + i + 1] * w
+    m = tf[om + i] * (1.0 - w) + tf[om + i + 1] * w
+    n = tf[on + i] * (1.0 - w) + tf[on + i + 1] * w
+    sf = tf[os_ + i] * (1.0 - w) + tf[os_ + i + 1] * w
+    return g, m, n, sf
+
+
+@ti.func
+def kalker_lookup(tf: ti.template(), tin: ti.template(), a_over_b):
+    nk = tin[PI["n_kalker"]]
+    q = ti.log(a_over_b)
+    u = ti.min(ti.max((q - tf[PF["kalker_q0"]]) / tf[PF["kalker_dq"]], 0.0), nk - 1.000001)
+    i = ti.cast(ti.floor(u), ti.i32)
+    w = u - i
+    o = tin[PI["k_c"]]
+    c11 = tf[o + 4 * i + 0] * (1.0 - w) + tf[o + 4 * (i + 1) + 0] * w
+    c22 = tf[o + 4 * i + 1] * (1.0 - w) + tf[o + 4 * (i + 1) + 1] * w
+    c23 = tf[o + 4 * i + 2] * (1.0 - w) + tf[o + 4 * (i + 1) + 2] * w
+    c33 = tf[o + 4 * i + 3] * (1.0 - w) + tf[o + 4 * (i + 1) + 3] * w
+    return c11, c22, c23, c33
+
+
+@ti.func
+def she_factor(f_lin, mu_n):
+    """Shen–Hedrick–Elkins: saturated over linear tangential force magnitude (physics_facts §7.3)."""
+    eps = 1.0
+    if f_lin > 0.0:
+        if mu_n <= 0.0:
+            eps = 0.0
+        else:
+            beta = f_lin / mu_n
+            f_sat = mu_n
+            if beta <= 3.0:
+                f_sat = mu_n * (beta - beta * beta / 3.0 + beta * beta * beta / 27.0)
+            eps = f_sat / f_lin
+    return eps
+
+
+@ti.func
+def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, slot, k,
+                  model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg,
+                  vY, vZ, vphi, vpsi, V, rvY, rvZ):
+    """Refine the contact at wheel sample k and write all its quantities (see module docstring)."""
+    nw = tin[PI["n_wheel"]]
+    # samples k, k-1, k+1 give the parabola; then the neighbour j on the side of its vertex
+    lv0 = 0.0
+    ln0 = 0.0
+    lvm = 0.0
+    lnm = 0.0
+    lvp = 0.0
+    lnp = 0.0
+    s = 0.0
+    j = k
+    g_k = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    g_j = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    for q in range(4):
+        kk = k
+        if q == 1:
+            kk = ti.max(k - 1, 0)
+        elif q == 2:
+            kk = ti.min(k + 1, nw - 1)
+        elif q == 3:
+            if k > 0 and k < nw - 1:
+                if model <= 2:
+                    s = parabola_offset(lvm, lv0, lvp)
+                else:
+                    s = parabola_offset(lnm, ln0, lnp)
+            j = k + 1
+            if s < 0.0:
+                j = k - 1
+            j = ti.min(ti.max(j, 0), nw - 1)
+            kk = j
+        x, d, r, t = wheel_sample(tf, tin, kk, sigma)
+        X, Y, Z, nY, nZ = trace_point(tf, d, r, t, Yw, Zw, lx, ly, lz)
+        lam_v, lam_n, xv, xn, _in = penetrations(tf, tin, Y, Z, nY, nZ, sigma, rdY, rdZ, cg, sg)
+        geo = ti.Vector([x, r, t, X, Y, Z, nY, nZ, xv, xn])
+        if q == 0:
+            lv0 = lam_v
+            ln0 = lam_n
+            g_k = geo
+        elif q == 1:
+            lvm = lam_v
+            lnm = lam_n
+        elif q == 2:
+            lvp = lam_v
+            lnp = lam_n
+        else:
+            g_j = geo
+    dz = lv0
+    dn = ln0
+    if k > 0 and k < nw - 1:
+        dz = on_parabola(lvm, lv0, lvp, s)
+        dn = on_parabola(lnm, ln0, lnp, s)
+    w = ti.abs(s)
+    gc = g_k * (1.0 - w) + g_j * w
+    xc = gc[0]
+    rc = gc[1]
+    tc = gc[2]
+    Xc = gc[3]
+    Yc = gc[4]
+    Zc = gc[5]
+    nYc = gc[6]
+    nZc = gc[7]
+    nn = ti.sqrt(nYc * nYc + nZc * nZc)
+    ncY = -nYc / nn
+    ncZ = -nZc / nn
+    theta = ti.atan2(-sigma * ncY, ncZ)
+    kn = k
+    if w >= 0.5:
+        kn = j
+    x_rail = gc[8]
+    if model >= 3:
+        x_rail = gc[9]
+    # rail sample nearest to the rail contact point
+    nr = tin[PI["n_rail"]]
+    ir = ti.cast(ti.floor((x_rail - tf[PF["rail_x0"]]) / tf[PF["rail_dx"]] + 0.5), ti.i32)
+    ir = ti.min(ti.max(ir, 0), nr - 1)
+    kappa_r = tf[tin[PI["r_kappa"]] + ir]
+    kappa_w = tf[tin[PI["w_kappa"]] + kn]
+    if tf[PF["seed_signs"]] > 0.5:
+        kappa_w = ti.abs(kappa_w)
+
+    # --- normal contact: compression (Eq. 4 / Eq. 3), stiffness (Eq. 7 / Eq. 8), force (Eq. 6)
+    delta = dn
+    if model <= 2:
+        delta = dz / ti.cos(theta)
+    delta = ti.max(delta, 0.0)
+    E = tf[PF["young"]]
+    nu = tf[PF["poisson"]]
+    A = 0.5 / (rc * ti.sqrt(1.0 + tc * tc))
+    B = ti.max(0.5 * (kappa_w + kappa_r), 1e-3 * A)
+    g, mcoef, ncoef, sf = hertz_lookup(tf, tin, ti.abs(B - A) / (A + B))
+    K = 0.0
+    if model == 4:
+        K = np.pi * E / (3.0 * (1.0 - nu * nu)) * sf / ti.sqrt(A + B)
+    else:
+        G = tf[PF["emp_coef"]] * ti.pow(rc, tf[PF["emp_exp"]])
+        K = ti.pow(G, -1.5)
+    N = K * ti.pow(delta, 1.5)
+    c0 = ti.pow(3.0 * N * (1.0 - nu * nu) / (2.0 * E * (A + B)), 1.0 / 3.0)
+    a = ncoef * c0
+    b = mcoef * c0
+    if A < B:
+        a = mcoef * c0
+        b = ncoef * c0
+
+    # --- creepages from the wheelset's motion
+    r0 = tf[PF["r0"]]
+    px = Xc
+    py = Yc - Yw
+    pz = Zc - (r0 + Zw)
+    Om = V / r0
+    wx = Om * lx + vphi
+    wy = Om * ly
+    wz = Om * lz + vpsi
+    dvx = V + (wy * pz - wz * py)
+    dvy = vY + (wz * px - wx * pz) - rvY
+    dvz = vZ + (wx * py - wy * px) - rvZ
+    t2y = ncZ
+    t2z = -ncY
+    xi_x = 0.0
+    xi_y = 0.0
+    xi_sp = 0.0
+    if V > tf[PF["speed_min"]]:
+        xi_x = dvx / V
+        xi_y = (dvy * t2y + dvz * t2z) / V
+        xi_sp = (wy * ncY + wz * ncZ) / V
+    # --- Kalker linear theory + Shen-Hedrick-Elkins
+    Gs = tf[PF["shear_modulus"]]
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    if N > 0.0:
+        c11, c22, c23, c33 = kalker_lookup(tf, tin, a / b)
+        ab = a * b
+        f11 = Gs * ab * c11
+        f22 = Gs * ab * c22
+        f23 = Gs * ti.pow(ab, 1.5) * c23
+        f33 = Gs * ab * ab * c33
+        fx = -f11 * xi_x
+        fy = -f22 * xi_y - f23 * xi_sp
+        mz = f23 * xi_y - f33 * xi_sp
+        eps = she_factor(ti.sqrt(fx * fx + fy * fy), tf[PF["friction"]] * N)
+        fx *= eps
+        fy *= eps
+        mz *= eps
+    FX = fx
+    FY = N * ncY + fy * t2y
+    FZ = N * ncZ + fy * t2z
+
+    zone = 0
+    if xc < tf[PF["flange_x"]]:
+        zone = 1
+    out[i_case, side, slot, C["x_wheel"]] = xc
+    out[i_case, side, slot, C["rolling_radius"]] = rc
+    out[i_case, side, slot, C["contact_angle"]] = theta
+    out[i_case, side, slot, C["delta"]] = delta
+    out[i_case, side, slot, C["delta_vertical"]] = dz
+    out[i_case, side, slot, C["delta_normal"]] = dn
+    out[i_case, side, slot, C["k"]] = K
+    out[i_case, side, slot, C["normal_force"]] = N
+    out[i_case, side, slot, C["zone"]] = zone
+    out[i_case, side, slot, C["wheel_segment"]] = tin[tin[PI["w_seg"]] + kn]
+    out[i_case, side, slot, C["rail_segment"]] = tin[tin[PI["r_seg"]] + ir]
+    out[i_case, side, slot, C["wheel_curvature"]] = kappa_w
+    out[i_case, side, slot, C["rail_curvature"]] = kappa_r
+    out[i_case, side, slot, C["semi_axis_rolling"]] = a
+    out[i_case, side, slot, C["semi_axis_lateral"]] = b
+    out[i_case, side, slot, C["creep_x"]] = xi_x
+    out[i_case, side, slot, C["creep_y"]] = xi_y
+    out[i_case, side, slot, C["creep_spin"]] = xi_sp
+    out[i_case, side, slot, C["fx"]] = fx
+    out[i_case, side, slot, C["fy"]] = fy
+    out[i_case, side, slot, C["mz"]] = mz
+    out[i_case, side, slot, C["force_x"]] = FX
+    out[i_case, side, slot, C["force_y"]] = FY
+    out[i_case, side, slot, C["force_z"]] = FZ
+    out[i_case, side, slot, C["pos_x"]] = Xc
+    out[i_case, side, slot, C["pos_y"]] = Yc
+    out[i_case, side, slot, C["pos_z"]] = Zc
+    out[i_case, side, slot, C["x_rail"]] = x_rail
+
+
+@ti.func
+def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, model,
+                   Yw, Zw, phi, psi, vY, vZ, vphi, vpsi, V, rdY, rdZ, rdg, rvY, rvZ):
+    """Find and evaluate every contact of one wheel; returns how many were written to ``out``."""
+    sigma = 1.0 - 2.0 * side
+    lx = -ti.cos(phi) * ti.sin(psi)
+    ly = ti.cos(phi) * ti.cos(psi)
+    lz = ti.sin(phi)
+    gam = tf[PF["cant"]] + rdg
+    cg = ti.cos(gam)
+    sg = ti.sin(gam)
+    nw = tin[PI["n_wheel"]]
+    n_found = 0
+    in_zone = 0
+    best = -1.0e30
+    best_k = -1
+    # pass 1: segment search; the chosen sample of each zone is parked in out[..., "x_wheel"]
+    for k in range(nw):
+        _x, d, r, t = wheel_sample(tf, tin, k, sigma)
+        _X, Y, Z, nY, nZ = trace_point(tf, d, r, t, Yw, Zw, lx, ly, lz)
+        # vertical penetration only (the normal search runs inside the zones)
+        Yt = sigma * (Y - rdY) - tf[PF["rail_y0"]]
+        Zt = Z - rdZ - tf[PF["rail_z0"]]
+        px = Yt * cg + Zt * sg
+        pz = -Yt * sg + Zt * cg
+        f0, _fp, _ins = rail_profile(tf, tin, px)
+        lam_v, _xv, in_v = line_to_rail(tf, tin, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
+        pen = in_v == 1 and lam_v > 0.0
+        if pen:
+            metric = lam_v
+            if model >= 3:
+                ux = -sigma * nY * cg - nZ * sg
+                uz = sigma * nY * sg - nZ * cg
+                lam_n, _xn, _in_n = line_to_rail(tf, tin, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
+                metric = lam_n
+            if in_zone == 0 and model != 1:
+                best = -1.0e30
+                best_k = -1
+            if metric > best:
+                best = metric
+                best_k = k
+            in_zone = 1
+        elif in_zone == 1:
+            in_zone = 0
+            if model != 1 and n_found < MAX_CONTACTS:
+                out[i_case, side, n_found, C["x_wheel"]] = best_k
+                n_found += 1
+    if best_k >= 0 and n_found < MAX_CONTACTS and (model == 1 or in_zone == 1):
+        out[i_case, side, n_found, C["x_wheel"]] = best_k
+        n_found += 1
+    # pass 2: refine and evaluate each contact
+    for slot in range(n_found):
+        k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)
+        write_contact(tf, tin, out, i_case, side, slot, k, model, sigma, Yw, Zw,
+                      lx, ly, lz, rdY, rdZ, cg, sg, vY, vZ, vphi, vpsi, V, rvY, rvZ)
+    return n_found
+
+
+@ti.func
+def accumulate_totals(out: ti.template(), totals: ti.template(), i_case, side, n, Yw, Zw, r0):
+    """Sum the patch forces of one wheel into totals[i_case, side] and the wheelset row totals[i_case, 2]."""
+    for slot in range(n):
+        FX = out[i_case, side, slot, C["force_x"]]
+        FY = out[i_case, side, slot, C["force_y"]]
+        FZ = out[i_case, side, slot, C["force_z"]]
+        px = out[i_case, side, slot, C["pos_x"]]
+        py = out[i_case, side, slot, C["pos_y"]] - Yw
+        pz = out[i_case, side, slot, C["pos_z"]] - (r0 + Zw)
+        sigma = 1.0 - 2.0 * side
+        th = out[i_case, side, slot, C["contact_angle"]]
+        ncY = -sigma * ti.sin(th)
+        ncZ = ti.cos(th)
+        mz = out[i_case, side, slot, C["mz"]]
+        # (P - O) x F + M_z n_c, n_c = (0, ncY, ncZ)
+        MX = py * FZ - pz * FY
+        MY = pz * FX - px * FZ + mz * ncY
+        MZ = px * FY - py * FX + mz * ncZ
+        vals = ti.Vector([FX, FY, FZ, MX, MY, MZ])
+        for q in ti.static(range(N_TOTAL)):
+            totals[i_case, side, q] += vals[q]
+            totals[i_case, 2, q] += vals[q]
+
+
+@ti.kernel
+def _static_contact_kernel(tf: ti.types.ndarray(dtype=ti.f64, ndim=1),
+                           tin: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                           states: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                           models: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                           out: ti.types.ndarray(dtype=ti.f64, ndim=4),
+                           counts: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                           totals: ti.types.ndarray(dtype=ti.f64, ndim=3)):
+    for i_case in range(states.shape[0]):
+        r0 = tf[PF["r0"]]
+        for side in range(2):
+            c = S["rail_l_dy"] + 3 * side      # dY, dZ, d_gamma of this side's rail
+            v = S["rail_l_vy"] + 2 * side      # vY, vZ
+            n = wheel_contacts(tf, tin, out, i_case, side, models[i_case],
+                               states[i_case, S["y"]], states[i_case, S["z"]],
+                               states[i_case, S["roll"]], states[i_case, S["yaw"]],
+                               states[i_case, S["vy"]], states[i_case, S["vz"]],
+                               states[i_case, S["vroll"]], states[i_case, S["vyaw"]],
+                               states[i_case, S["speed"]],
+                               states[i_case, c], states[i_case, c + 1], states[i_case, c + 2],
+                               states[i_case, v], states[i_case, v + 1])
+            counts[i_case, side] = n
+            accumulate_totals(out, totals, i_case, side, n, states[i_case, S["y"]], states[i_case, S["z"]], r0)
+
+
+def solve_static(tables: ContactTables, states: np.ndarray, models) -> dict:
+    """Contacts of many wheelset states at once (host boundary, NumPy in and out).
+
+    Returns ``{"contacts": (n, 2, MAX_CONTACTS, N_CONTACT_FIELDS), "counts": (n, 2),
+    "totals": (n, 3, 6)}``; totals rows are left wheel, right wheel, wheelset (force on the
+    wheelset from the rails and moment about its centre, track frame).
+    """
+    runtime.init()
+    states = np.ascontiguousarray(np.atleast_2d(states), dtype=np.float64)
+    if states.shape[1] != N_STATE:
+        raise ValueError(f"states must have {N_STATE} columns, got {states.shape[1]}")
+    n = states.shape[0]
+    models = np.ascontiguousarray(np.broadcast_to(np.asarray(models, np.int32), (n,)))
+    if np.any((models < 1) | (models > 4)):
+        raise ValueError("contact model must be 1, 2, 3 or 4")
+    out = np.zeros((n, 2, MAX_CONTACTS, N_CONTACT_FIELDS))
+    counts = np.zeros((n, 2), np.int32)
+    totals = np.zeros((n, 3, N_TOTAL))
+    _static_contact_kernel(tables.floats, tables.ints, states, models, out, counts, totals)
+    return {"contacts": out, "counts": counts, "totals": totals}

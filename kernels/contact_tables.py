@@ -1,0 +1,253 @@
+"""Wheelset/track assembly and the packed read-only tables the contact kernels read.
+
+Frames (track frame, SI): X along the track in the running direction, Y lateral to the left,
+Z up; Z = 0 at the top of the (canted) rails in their nominal position. The wheelset centre
+sits at (0, Y_w, r0 + Z_w); Y_w, Z_w, roll phi (left end up positive) and yaw psi (about +Z)
+are its displacements.
+
+Left (side 0) and right (side 1) are mirror images: the factor ``sigma`` is +1 left, -1 right.
+A wheel profile point at profile coordinate x (negative toward the flange) lies at axle
+coordinate d = sigma (b0 + x), b0 being the rolling-circle half-span
+(back-to-back / 2 + distance from the inner face to the rolling circle, 676.5 + 70 mm for LMA).
+A rail profile point (x_r, z_r) (x_r negative toward the gauge face) maps to
+    Y = dY + sigma (Y_r0 + x_r cos(g) - z_r sin(g)),   Z = dZ + Z_r0 + x_r sin(g) + z_r cos(g)
+with g = cant + d_gamma (rail cant plus the rail's extra roll toward the track centre). The rail
+origin (Y_r0, Z_r0) places the gauge point, ``gauge_depth_mm`` below the rail top, at
+Y = ±gauge/2 (physics_facts.md §0, §2).
+
+Everything a kernel needs is packed into one float64 array and one int32 array (header of
+named slots followed by the data blocks), so the kernels take two ndarrays, never recompile
+when a profile changes, and keep no Python-side state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kernels import hertz, profiles
+
+# ---------------------------------------------------------------- state columns (per wheelset)
+STATE_FIELDS = (
+    "y", "z", "roll", "yaw",                      # wheelset displacements (m, rad)
+    "vy", "vz", "vroll", "vyaw",                  # their rates (m/s, rad/s)
+    "speed",                                      # forward speed V (m/s)
+    "rail_l_dy", "rail_l_dz", "rail_l_dgamma",    # left rail displacement and extra roll
+    "rail_r_dy", "rail_r_dz", "rail_r_dgamma",    # right rail
+    "rail_l_vy", "rail_l_vz", "rail_r_vy", "rail_r_vz",  # rail velocities at the contact
+)
+S = {name: i for i, name in enumerate(STATE_FIELDS)}
+N_STATE = len(STATE_FIELDS)
+
+# ---------------------------------------------------------------- per-contact outputs
+CONTACT_FIELDS = (
+    "x_wheel",            # lateral position on the wheel profile (m, from its rolling circle)
+    "rolling_radius",     # m
+    "contact_angle",      # rad, positive toward the flange
+    "delta",              # normal compression used for the force (m)
+    "delta_vertical",     # maximum vertical penetration delta_z (m)
+    "delta_normal",       # maximum normal penetration (m)
+    "k",                  # normal contact stiffness (N/m^1.5)
+    "normal_force",       # N
+    "zone",               # 0 tread, 1 flange
+    "wheel_segment",      # index into the wheel profile's segment names
+    "rail_segment",
+    "wheel_curvature",    # signed 1/m (convex +) as used by Hertz
+    "rail_curvature",
+    "semi_axis_rolling",  # a (m)
+    "semi_axis_lateral",  # b (m)
+    "creep_x", "creep_y", "creep_spin",          # creepages (-, -, 1/m)
+    "fx", "fy", "mz",     # tangential forces (N) and spin moment (N m) in the contact frame
+    "force_x", "force_y", "force_z",             # total contact force on the wheel, track frame
+    "pos_x", "pos_y", "pos_z",                   # contact point, track frame (m)
+    "x_rail",             # lateral position on the rail profile (m)
+)
+C = {name: i for i, name in enumerate(CONTACT_FIELDS)}
+N_CONTACT_FIELDS = len(CONTACT_FIELDS)
+MAX_CONTACTS = 4
+
+#: per-wheel and per-wheelset force/moment totals (track frame; moments about the wheelset centre)
+TOTAL_FIELDS = ("fx", "fy", "fz", "mx", "my", "mz")
+N_TOTAL = len(TOTAL_FIELDS)
+
+# ---------------------------------------------------------------- packed table layout
+FLOAT_SLOTS = (
+    "r0", "b0", "rail_y0", "rail_z0", "cant", "young", "poisson", "shear_modulus", "friction",
+    "emp_coef", "emp_exp", "seed_signs", "wheel_x0", "wheel_dx", "rail_x0", "rail_dx",
+    "hertz_th0", "hertz_dth", "kalker_q0", "kalker_dq", "flange_x", "speed_min",
+)
+INT_SLOTS = (
+    "n_wheel", "n_rail", "n_hertz", "n_kalker",
+    "w_h", "w_slope", "w_kappa", "r_z", "r_dz", "r_kappa",
+    "h_g", "h_m", "h_n", "h_s", "k_c",
+    "w_seg", "w_flange", "r_seg",
+)
+PF = {name: i for i, name in enumerate(FLOAT_SLOTS)}
+PI = {name: i for i, name in enumerate(INT_SLOTS)}
+
+MODELS = (1, 2, 3, 4)
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """Wheelset, track and material parameters (defaults: CRH2 on CHN60, physics_facts.md §0, §6–§7)."""
+
+    gauge_mm: float = 1435.0
+    back_to_back_mm: float = 1353.0
+    nominal_radius_m: float = 0.43
+    rail_cant: float = 1.0 / 40.0
+    gauge_depth_mm: float = 16.0
+    inner_face_to_rolling_circle_mm: float = 70.0
+    young_Pa: float = 2.06e11
+    poisson: float = 0.3
+    friction: float = 0.3
+    #: empirical contact constant G = coef * R^exp (m/N^(2/3)), worn-type tread (Zhai, S15; seed Eq. 7)
+    empirical_coef: float = 3.86e-8
+    empirical_exp: float = -0.115
+    #: reproduce the seed paper's reading of the concave wheel arcs as convex (Model 4 only)
+    seed_curvature_signs: bool = False
+
+    def __post_init__(self):
+        checks = {
+            "gauge_mm": self.gauge_mm > 0, "back_to_back_mm": self.back_to_back_mm > 0,
+            "nominal_radius_m": self.nominal_radius_m > 0, "gauge_depth_mm": self.gauge_depth_mm > 0,
+            "young_Pa": self.young_Pa > 0, "poisson": 0.0 <= self.poisson < 0.5,
+            "friction": self.friction >= 0, "rail_cant": abs(self.rail_cant) < 0.2,
+        }
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"invalid assembly parameter(s): {', '.join(bad)}")
+
+    @property
+    def cant_rad(self) -> float:
+        return math.atan(self.rail_cant)
+
+    @property
+    def rolling_half_span_m(self) -> float:
+        return (self.back_to_back_mm / 2.0 + self.inner_face_to_rolling_circle_mm) * 1e-3
+
+
+@dataclass(frozen=True)
+class ContactTables:
+    """Everything the contact search needs, in SI, for one wheel profile, one rail profile and one assembly."""
+
+    assembly: Assembly
+    wheel: profiles.SampledProfile
+    rail: profiles.SampledProfile
+    rail_y0: float
+    rail_z0: float
+    hertz_table: hertz.HertzTable
+    kalker_table: hertz.KalkerTable
+    floats: np.ndarray = field(repr=False)
+    ints: np.ndarray = field(repr=False)
+
+    @property
+    def wheel_segment_names(self):
+        return self.wheel.segment_names
+
+    @property
+    def rail_segment_names(self):
+        return self.rail.segment_names
+
+
+def place_rail(rail: profiles.SampledProfile, asm: Assembly) -> tuple[float, float]:
+    """Rail origin (Y_r0, Z_r0) in the track frame for the left rail (m).
+
+    The canted rail's highest point is put at Z = 0 and its gauge point (gauge_depth_mm below
+    that, on the gauge side) at Y = gauge / 2.
+    """
+    g = asm.cant_rad
+    x = rail.x_mm * 1e-3
+    z = rail.h_mm * 1e-3
+    yt = x * math.cos(g) - z * math.sin(g)
+    zt = x * math.sin(g) + z * math.cos(g)
+    z_top = float(zt.max())
+    target = z_top - asm.gauge_depth_mm * 1e-3
+    gauge_side = x < x[np.argmax(zt)]
+    ys, zs = yt[gauge_side], zt[gauge_side]
+    # the gauge face: the outermost (most negative x) crossing of the target depth
+    above = zs >= target
+    crossings = np.nonzero(above[1:] != above[:-1])[0]
+    if crossings.size == 0:
+        raise ValueError(f"rail profile {rail.name!r} does not reach {asm.gauge_depth_mm} mm below its top "
+                         "on the gauge side: cannot place the gauge point")
+    i = crossings[0]
+    w = (target - zs[i]) / (zs[i + 1] - zs[i])
+    y_gauge = ys[i] + w * (ys[i + 1] - ys[i])
+    return asm.gauge_mm * 0.5e-3 - y_gauge, -z_top
+
+
+def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
+                 wheel_step_mm: float = 0.2, rail_step_mm: float = 0.05) -> ContactTables:
+    """Sample the profiles and pack every table for the kernels.
+
+    ``wheel`` and ``rail`` are analytic or sampled profiles (defaults: LMA and CHN60).
+    """
+    asm = assembly or Assembly()
+    wheel = profiles.sample(wheel or profiles.lma_wheel(), wheel_step_mm)
+    rail = profiles.sample(rail or profiles.chn60_rail(), rail_step_mm)
+    if wheel.kind != "wheel" or rail.kind != "rail":
+        raise ValueError("build_tables needs a wheel profile and a rail profile")
+    rail_y0, rail_z0 = place_rail(rail, asm)
+    ht = hertz.build_hertz_table()
+    kt = hertz.build_kalker_table(asm.poisson)
+
+    fl = np.zeros(len(FLOAT_SLOTS))
+    fl[PF["r0"]] = asm.nominal_radius_m
+    fl[PF["b0"]] = asm.rolling_half_span_m
+    fl[PF["rail_y0"]] = rail_y0
+    fl[PF["rail_z0"]] = rail_z0
+    fl[PF["cant"]] = asm.cant_rad
+    fl[PF["young"]] = asm.young_Pa
+    fl[PF["poisson"]] = asm.poisson
+    fl[PF["shear_modulus"]] = asm.young_Pa / (2.0 * (1.0 + asm.poisson))
+    fl[PF["friction"]] = asm.friction
+    fl[PF["emp_coef"]] = asm.empirical_coef
+    fl[PF["emp_exp"]] = asm.empirical_exp
+    fl[PF["seed_signs"]] = 1.0 if asm.seed_curvature_signs else 0.0
+    fl[PF["wheel_x0"]] = wheel.x_mm[0] * 1e-3
+    fl[PF["wheel_dx"]] = wheel.step_mm * 1e-3
+    fl[PF["rail_x0"]] = rail.x_mm[0] * 1e-3
+    fl[PF["rail_dx"]] = rail.step_mm * 1e-3
+    fl[PF["hertz_th0"]] = ht.theta0_rad
+    fl[PF["hertz_dth"]] = ht.dtheta_rad
+    fl[PF["kalker_q0"]] = kt.q0
+    fl[PF["kalker_dq"]] = kt.dq
+    fl[PF["flange_x"]] = (wheel.flange_boundary_x if wheel.flange_boundary_x is not None else -1e3) * 1e-3
+    fl[PF["speed_min"]] = 0.1
+
+    float_blocks = {
+        "w_h": wheel.h_mm * 1e-3, "w_slope": wheel.slope, "w_kappa": wheel.curvature_per_m,
+        "r_z": rail.h_mm * 1e-3, "r_dz": rail.slope, "r_kappa": rail.curvature_per_m,
+        "h_g": ht.g, "h_m": ht.m, "h_n": ht.n, "h_s": ht.S, "k_c": kt.C.reshape(-1),
+    }
+    flange_flag = (wheel.x_mm < (wheel.flange_boundary_x if wheel.flange_boundary_x is not None else -1e9))
+    int_blocks = {"w_seg": wheel.segment, "w_flange": flange_flag.astype(np.int32), "r_seg": rail.segment}
+
+    ints_header = np.zeros(len(INT_SLOTS), np.int32)
+    ints_header[PI["n_wheel"]] = wheel.x_mm.size
+    ints_header[PI["n_rail"]] = rail.x_mm.size
+    ints_header[PI["n_hertz"]] = ht.g.size
+    ints_header[PI["n_kalker"]] = kt.C.shape[0]
+    parts = [fl]
+    offset = fl.size
+    for name, arr in float_blocks.items():
+        ints_header[PI[name]] = offset
+        parts.append(np.asarray(arr, float))
+        offset += arr.size
+    iparts = [ints_header]
+    ioffset = ints_header.size
+    for name, arr in int_blocks.items():
+        ints_header[PI[name]] = ioffset
+        iparts.append(np.asarray(arr, np.int32))
+        ioffset += arr.size
+    return ContactTables(assembly=asm, wheel=wheel, rail=rail, rail_y0=rail_y0, rail_z0=rail_z0,
+                         hertz_table=ht, kalker_table=kt,
+                         floats=np.concatenate(parts), ints=np.concatenate(iparts).astype(np.int32))
+
+
+def zero_states(n: int) -> np.ndarray:
+    """An (n, N_STATE) array of centred wheelsets at rest on undisturbed rails."""
+    return np.zeros((n, N_STATE))
