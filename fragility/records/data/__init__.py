@@ -1,0 +1,1 @@
+"""Tables of the records package (JSON), shipped as package data."""
