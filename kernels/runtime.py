@@ -6,12 +6,16 @@ Every module that launches a kernel calls :func:`init` first; repeated calls are
 * ``ti.init`` ignores CPU affinity and cgroup limits, so the thread count is set explicitly
   from :func:`os.sched_getaffinity`.
 * Kernels are compiled on first use; the offline cache stays on so later processes start warm.
+* Log level "warn" (set in kernels/__init__.py through TI_LOG_LEVEL, with the banner off), so
+  stdout carries only what commands print.
 * Double precision throughout (``default_fp=ti.f64``): contact penetrations are tens of
   micrometres on radii of hundreds of millimetres.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 
 _state: dict = {"arch": None}
@@ -39,12 +43,14 @@ def init(arch: str = "cpu", threads: int | None = None) -> str:
         return _state["arch"]
     if arch not in ("cpu", "cuda"):
         raise ValueError(f"unknown Taichi arch {arch!r} (expected 'cpu' or 'cuda')")
-    kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, offline_cache=True, log_level=ti.WARN)
-    if arch == "cpu":
-        kwargs["cpu_max_num_threads"] = threads or available_cpu_threads()
-        ti.init(arch=ti.cpu, **kwargs)
-    else:
-        ti.init(arch=ti.cuda, **kwargs)
+    kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, offline_cache=True)
+    # ti.init prints "[Taichi] Starting on arch=..." on stdout, where commands print their JSON
+    with contextlib.redirect_stdout(io.StringIO()):
+        if arch == "cpu":
+            kwargs["cpu_max_num_threads"] = threads or available_cpu_threads()
+            ti.init(arch=ti.cpu, **kwargs)
+        else:
+            ti.init(arch=ti.cuda, **kwargs)
     _state["arch"] = arch
     return arch
 
