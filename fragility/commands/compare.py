@@ -1,0 +1,83 @@
+"""``fragility compare``: Models 1–4 on the same cases (seed §4.2).
+
+    fragility compare DIR [--json] [--format md|csv|latex] [--table all|relative|disagreement|medians]
+                          [--pairs 1-2,2-3,3-4] [--bootstrap N] [--ci 0.9] [--seed S] [--by-speed]
+
+Only the standard library is imported at module level; ``run`` imports the implementation.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "compare contact Models 1-4 on paired cases: relative differences, decision disagreement, fragility medians"
+
+TABLES = {"relative": "relative_differences", "disagreement": "disagreement", "medians": "median_differences"}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("results_dir", metavar="DIR", help="results directory (manifest.json + batches/)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default md)")
+    parser.add_argument("--table", choices=("all",) + tuple(TABLES), default="all", help="which table (default all)")
+    parser.add_argument("--pairs", default="1-2,2-3,3-4", metavar="A-B,...", help="model pairs (default 1-2,2-3,3-4)")
+    parser.add_argument("--limit-state", action="append", dest="limit_states", metavar="LS",
+                        help="only this limit state (repeatable)")
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=COLUMN:VALUE",
+                        help="add a user limit state COLUMN > VALUE (repeatable)")
+    parser.add_argument("--limits", metavar="FILE.json", help="limit-state file replacing fragility/data/limits.json")
+    parser.add_argument("--bootstrap", type=int, default=200, metavar="N", help="paired bootstrap resamples (default 200)")
+    parser.add_argument("--ci", type=float, default=0.90, metavar="LEVEL", help="interval level (default 0.90)")
+    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
+    parser.add_argument("--by-speed", action="store_true", help="relative differences per speed as well")
+
+
+def parse_pairs(text: str) -> list[tuple[int, int]]:
+    from fragility.errors import UserInputError
+
+    pairs = []
+    for part in text.split(","):
+        a, sep, b = part.strip().partition("-")
+        if not sep or not a.isdigit() or not b.isdigit() or int(a) not in range(1, 5) or int(b) not in range(1, 5) or a == b:
+            raise UserInputError(f"--pairs: {part.strip()!r} is not a pair of models 1-4 like 1-2")
+        pairs.append((int(a), int(b)))
+    return pairs
+
+
+def run(args) -> int:
+    from fragility.errors import UserInputError
+
+    pairs = parse_pairs(args.pairs)
+    if args.bootstrap < 0:
+        raise UserInputError("--bootstrap must be >= 0")
+    if not 0.0 < args.ci < 1.0:
+        raise UserInputError("--ci must lie between 0 and 1, e.g. 0.90")
+
+    from fragility import compare as cmp
+    from fragility.curves import fit_curves
+    from fragility.exceedance import load_limits, parse_limit_option
+    from fragility.jsonout import print_json
+    from fragility.results_schema import read_results_dir
+    from fragility.tables import render_sections
+
+    limits = load_limits(args.limits)
+    extra = [parse_limit_option(text) for text in args.limit]
+    results = read_results_dir(args.results_dir)
+    if results["model"].nunique() < 2:
+        raise UserInputError("the results hold a single contact model; nothing to compare")
+    wanted = list(TABLES) if args.table == "all" else [args.table]
+    out = {}
+    if "relative" in wanted:
+        out["relative_differences"] = cmp.relative_differences(
+            results, pairs, by=("speed_kmh",) if args.by_speed else ())
+    if "disagreement" in wanted:
+        out["disagreement"] = cmp.decision_disagreement(results, pairs, args.limit_states, limits, extra)
+    if "medians" in wanted:
+        curves = fit_curves(results, limits=limits, extra_limits=extra, limit_states=args.limit_states,
+                            n_bootstrap=args.bootstrap, ci_level=args.ci, random_state=args.seed)
+        out["median_differences"] = cmp.median_differences(curves, pairs)
+    if args.json:
+        print_json({name: df.to_dict("records") for name, df in out.items()})
+    else:
+        print(render_sections(out, args.format), end="")
+    return 0

@@ -1,0 +1,130 @@
+"""``fragility curves``: lognormal fragility curves from a results directory or a counts CSV.
+
+    fragility curves DIR [--json] [--export-dir D] [--bootstrap N] [--ci 0.9] [--seed S]
+                         [--limit-state LS ...] [--limit NAME=COLUMN:VALUE ...] [--limits FILE.json]
+    fragility curves --counts FILE.csv [--json] [--export-dir D]   (columns im, n, k)
+
+Only the standard library is imported at module level; ``run`` imports the implementation.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+HELP = "lognormal fragility curves (median, dispersion, standard errors, bootstrap CIs) per model, limit state and speed"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("results_dir", nargs="?", metavar="DIR", help="results directory (manifest.json + batches/)")
+    parser.add_argument("--counts", metavar="FILE.csv", help="fit one curve to a CSV with columns im, n, k instead")
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    parser.add_argument("--export-dir", metavar="D", help="also write the fragility table, pelicun CSV and NRML XML here")
+    parser.add_argument("--limit-state", action="append", dest="limit_states", metavar="LS",
+                        help="fit only this limit state (repeatable; default: all of the limits file)")
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=COLUMN:VALUE",
+                        help="add a user limit state COLUMN > VALUE, e.g. dpp65=max_dpp:0.65 (repeatable)")
+    parser.add_argument("--limits", metavar="FILE.json", help="limit-state file replacing fragility/data/limits.json")
+    parser.add_argument("--bootstrap", type=int, default=200, metavar="N", help="bootstrap resamples (default 200; 0: none)")
+    parser.add_argument("--ci", type=float, default=0.90, metavar="LEVEL", help="two-sided interval level (default 0.90)")
+    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
+    parser.add_argument("--method", choices=("auto", "mle", "probit"), default="auto",
+                        help="estimator: binomial stripe MLE, probit IRLS, or auto (default)")
+    parser.add_argument("--sa-period", type=float, metavar="T", help="spectral period of sa_g, s (for the NRML IMT)")
+
+
+def _check_options(args) -> None:
+    from fragility.errors import UserInputError
+
+    if (args.results_dir is None) == (args.counts is None):
+        raise UserInputError("give either a results directory DIR or --counts FILE.csv")
+    if args.bootstrap < 0:
+        raise UserInputError("--bootstrap must be >= 0")
+    if not 0.0 < args.ci < 1.0:
+        raise UserInputError("--ci must lie between 0 and 1, e.g. 0.90")
+
+
+def read_counts_csv(path: str):
+    """(im, n, k) arrays of a counts CSV; UserInputError for a missing or malformed file."""
+    import numpy as np
+    import pandas as pd
+
+    from fragility.curves import validate_counts
+    from fragility.errors import UserInputError
+
+    try:
+        table = pd.read_csv(path, skipinitialspace=True)
+    except FileNotFoundError:
+        raise UserInputError(f"counts file not found: {path}") from None
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise UserInputError(f"malformed counts file {path}: {str(exc).splitlines()[0]}") from None
+    table.columns = [str(c).strip().lower() for c in table.columns]
+    missing = [c for c in ("im", "n", "k") if c not in table.columns]
+    if missing:
+        raise UserInputError(f"counts file {path}: missing column(s) {', '.join(missing)} (need im, n, k)")
+    values = {}
+    for col in ("im", "n", "k"):
+        numeric = pd.to_numeric(table[col], errors="coerce")
+        if numeric.isna().any():
+            row = int(np.flatnonzero(numeric.isna().to_numpy())[0]) + 2
+            raise UserInputError(f"counts file {path}: column {col} is not a number on line {row}")
+        values[col] = numeric.to_numpy(float)
+    return validate_counts(values["im"], values["n"], values["k"], source=f"counts file {path}")
+
+
+def run(args) -> int:
+    _check_options(args)
+    import pandas as pd
+
+    from fragility import curves as fc
+    from fragility.jsonout import print_json
+    from fragility.tables import to_markdown
+
+    if args.counts is not None:
+        im, n, k = read_counts_csv(args.counts)
+        est = fc.LognormalFragility(method=args.method, n_bootstrap=args.bootstrap, ci_level=args.ci,
+                                    random_state=args.seed).fit(im, k, n=n)
+        row = est.summary()
+        table = pd.DataFrame([dict(row, limit_state="counts", im_name="pga_g")])
+        if args.export_dir:
+            from fragility.exports import export_all
+
+            export_all(table, args.export_dir)
+        if args.json:
+            print_json({"curves": [fc.curve_record(row, with_keys=False)]})
+        else:
+            cols = ["theta", "beta", "theta_se", "beta_se", "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed",
+                    "identifiable", "reason"]
+            print(to_markdown(table[cols]), end="")
+        return 0
+
+    from fragility.exceedance import load_limits, parse_limit_option
+    from fragility.results_schema import read_results_dir
+
+    limits = load_limits(args.limits)
+    extra = [parse_limit_option(text) for text in args.limit]
+    results = read_results_dir(args.results_dir)
+    curveset = fc.fit_curves(results, limits=limits, extra_limits=extra, limit_states=args.limit_states,
+                             method=args.method, n_bootstrap=args.bootstrap, ci_level=args.ci, random_state=args.seed)
+    table = curveset.table
+    notes = []
+    if args.export_dir:
+        from fragility.exports import export_all
+
+        export_all(table, args.export_dir, sa_period_s=args.sa_period)
+        if (table["im_name"] == "sa_g").any() and args.sa_period is None:
+            notes.append("sa_g curves were not written as NRML: give --sa-period")
+    if args.json:
+        print_json({
+            "curves": curveset.records(),
+            "n_excluded": {str(m): n for m, n in curveset.exceedance.n_excluded.items()},
+            "limits": {name: {"column": ls.column, "members": list(ls.members), "limit": ls.limit, "unit": ls.unit,
+                              "source": ls.source} for name, ls in curveset.exceedance.limits.items()},
+            "notes": notes,
+        })
+    else:
+        cols = ["model", "limit_state", "speed_kmh", "theta", "beta", "theta_se", "beta_se",
+                "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "identifiable", "reason"]
+        print(to_markdown(table[cols]), end="")
+        for note in notes:
+            print(f"note: {note}")
+    return 0

@@ -1,0 +1,189 @@
+"""Models 1–4 on the same cases: paired statistics (seed §4.2, DESIGN.md §2 and §4).
+
+Cases are paired across models by (record, irregularity_sample, speed_kmh, im_name, im): the
+campaign runs every such combination under every model (common random numbers). For a pair of
+models (a, b) this module gives
+
+* :func:`relative_differences` — Delta_ab = (R_a - R_b) / R_b of every maximum (seed §4.2:
+  Delta12 = (R1 - R2)/R2, Delta23, Delta34), summarised by median, quartiles, min and max, with a
+  paired Wilcoxon signed-rank test of R_a against R_b (scipy.stats.wilcoxon, two-sided);
+* :func:`decision_disagreement` — per IM stripe, the share of paired cases that model a calls
+  unsafe and model b safe and the reverse, with an exact McNemar test (the discordant counts
+  against Binomial(n_a_only + n_b_only, 1/2), two-sided; McNemar 1947, exact form);
+* :func:`median_differences` — theta_a - theta_b (and relative) of the fitted fragility medians
+  with percentile intervals from the paired group bootstrap of :func:`fragility.curves.fit_curves`
+  (every model sees the same resample of records and irregularity samples).
+
+Everything returns tidy DataFrames; :mod:`fragility.tables` renders them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from fragility.errors import UserInputError
+from fragility.results_schema import MAXIMA_COLUMNS, PAIR_KEYS
+
+#: the model pairs of seed §4.2: Delta12, Delta23, Delta34
+DEFAULT_PAIRS = ((1, 2), (2, 3), (3, 4))
+
+
+def _present_pairs(results: pd.DataFrame, pairs) -> list[tuple[int, int]]:
+    models = set(int(m) for m in results["model"].unique())
+    return [(int(a), int(b)) for a, b in pairs if int(a) in models and int(b) in models]
+
+
+def paired(results: pd.DataFrame, model_a: int, model_b: int, columns) -> pd.DataFrame:
+    """Rows of model a joined to the same case under model b (both not diverged).
+
+    Columns: the pairing keys, ``<col>_a`` and ``<col>_b`` for each requested column.
+    UserInputError when a pairing key appears twice under one model.
+    """
+    keys = list(PAIR_KEYS)
+    parts = []
+    for model, tag in ((model_a, "a"), (model_b, "b")):
+        rows = results[(results["model"] == model) & ~results["diverged"].astype(bool)]
+        if rows.duplicated(keys).any():
+            raise UserInputError(f"cases of model {model} are not unique per {', '.join(keys)}; cannot pair models")
+        parts.append(rows[keys + list(columns)].rename(columns={c: f"{c}_{tag}" for c in columns}))
+    return parts[0].merge(parts[1], on=keys, how="inner")
+
+
+def _wilcoxon(diff: np.ndarray) -> tuple[float, float]:
+    diff = diff[np.isfinite(diff)]
+    if len(diff) == 0 or np.all(diff == 0):
+        return float("nan"), float("nan")
+    res = stats.wilcoxon(diff, zero_method="wilcox", alternative="two-sided")
+    return float(res.statistic), float(res.pvalue)
+
+
+def relative_differences(results: pd.DataFrame, pairs=DEFAULT_PAIRS, columns=MAXIMA_COLUMNS, by=()) -> pd.DataFrame:
+    """Summary of Delta_ab = (R_a - R_b)/R_b per model pair and maximum (overall, per wheel, per wheelset).
+
+    Quartiles are numpy's linear-interpolation percentiles. Cases with R_b = 0 have no relative
+    difference and are counted in ``n_zero_reference``; the Wilcoxon test uses every pair
+    (R_a - R_b, zeros dropped). ``by`` adds grouping columns (e.g. ``("speed_kmh",)``).
+    """
+    by = list(by)
+    rows = []
+    for a, b in _present_pairs(results, pairs):
+        both = paired(results, a, b, columns)
+        groups = both.groupby(by, sort=True) if by else [((), both)]
+        for key, sub in groups:
+            key = key if isinstance(key, tuple) else (key,)
+            for col in columns:
+                ra = sub[f"{col}_a"].to_numpy(float)
+                rb = sub[f"{col}_b"].to_numpy(float)
+                finite = np.isfinite(ra) & np.isfinite(rb)
+                nonzero = finite & (rb != 0)
+                rel = (ra[nonzero] - rb[nonzero]) / rb[nonzero]  # seed §4.2
+                w_stat, w_p = _wilcoxon(ra[finite] - rb[finite])
+                row = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b, "index": col}
+                row.update(dict(zip(by, key)))
+                q = np.percentile(rel, [0, 25, 50, 75, 100]) if len(rel) else [np.nan] * 5
+                row.update(n_pairs=int(finite.sum()), n_zero_reference=int((finite & (rb == 0)).sum()),
+                           median=q[2], q25=q[1], q75=q[3], min=q[0], max=q[4],
+                           mean=float(rel.mean()) if len(rel) else float("nan"),
+                           wilcoxon_stat=w_stat, wilcoxon_p=w_p)
+                rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def mcnemar_exact(n_a_only: int, n_b_only: int) -> float:
+    """Two-sided exact McNemar p-value: discordant counts against Binomial(n, 1/2)."""
+    n = int(n_a_only) + int(n_b_only)
+    if n == 0:
+        return 1.0
+    return float(stats.binomtest(int(n_a_only), n, 0.5, alternative="two-sided").pvalue)
+
+
+def decision_disagreement(results: pd.DataFrame, pairs=DEFAULT_PAIRS, limit_states=None, limits=None,
+                          extra_limits=()) -> pd.DataFrame:
+    """Per model pair, limit state and stripe (im_name, speed, im): how often the models disagree.
+
+    ``n_a_only``: paired cases model a calls unsafe and model b safe; ``n_b_only`` the reverse;
+    shares are of ``n_pairs``; ``mcnemar_p`` is the exact test of :func:`mcnemar_exact`.
+    Exceedance follows :func:`fragility.exceedance.evaluate` (diverged cases drop their pair).
+    """
+    from fragility.exceedance import evaluate
+
+    exc = evaluate(results, limits, extra_limits)
+    names = list(limit_states) if limit_states else exc.limit_state_names
+    table = exc.table.assign(diverged=False)
+    stripe = ["im_name", "speed_kmh", "im"]
+    rows = []
+    for a, b in _present_pairs(results, pairs):
+        both = paired(table, a, b, names)
+        for key, sub in both.groupby(stripe, sort=True):
+            for ls in names:
+                ua = sub[f"{ls}_a"].to_numpy(bool)
+                ub = sub[f"{ls}_b"].to_numpy(bool)
+                n = len(sub)
+                n_a, n_b = int((ua & ~ub).sum()), int((~ua & ub).sum())
+                row = {"pair": f"{a}-{b}", "model_a": a, "model_b": b, "limit_state": ls}
+                row.update(dict(zip(stripe, key)))
+                row.update(n_pairs=n, n_a_unsafe=int(ua.sum()), n_b_unsafe=int(ub.sum()),
+                           n_a_only=n_a, n_b_only=n_b, share_a_only=n_a / n, share_b_only=n_b / n,
+                           mcnemar_p=mcnemar_exact(n_a, n_b))
+                rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def median_differences(curveset, pairs=DEFAULT_PAIRS, ci_level=None) -> pd.DataFrame:
+    """theta_a - theta_b and (theta_a - theta_b)/theta_b with paired bootstrap percentile intervals.
+
+    ``curveset`` is a :class:`fragility.curves.CurveSet`; replicate r of model a and of model b
+    come from the same group resample, so the interval reflects the paired design. Only
+    replicates where both fits exist are used (``n_bootstrap_ok``).
+    """
+    rows = []
+    fits = curveset.fits
+    models = sorted({key[3] for key in fits})
+    blocks = list(dict.fromkeys(key[:3] for key in fits))
+    for a, b in pairs:
+        if a not in models or b not in models:
+            continue
+        for im_name, speed, ls in blocks:
+            fa, fb = fits.get((im_name, speed, ls, a)), fits.get((im_name, speed, ls, b))
+            if fa is None or fb is None:
+                continue
+            level = fa.ci_level if ci_level is None else ci_level
+            row = {"pair": f"{a}-{b}", "model_a": a, "model_b": b, "limit_state": ls,
+                   "im_name": im_name, "speed_kmh": speed, "theta_a": fa.theta_, "theta_b": fb.theta_,
+                   "ci_level": level}
+            nan = float("nan")
+            row.update(diff=nan, diff_lo=nan, diff_hi=nan, rel_diff=nan, rel_lo=nan, rel_hi=nan, n_bootstrap_ok=0)
+            identifiable = fa.identifiable_ and fb.identifiable_
+            reasons = [f"model {m}: {f.reason_}" for m, f in ((a, fa), (b, fb)) if not f.identifiable_]
+            row.update(identifiable=identifiable, reason="; ".join(reasons) or None)
+            if identifiable:
+                row["diff"] = fa.theta_ - fb.theta_
+                row["rel_diff"] = (fa.theta_ - fb.theta_) / fb.theta_
+                ta, tb = fa.bootstrap_[:, 0], fb.bootstrap_[:, 0]
+                if len(ta) and len(ta) == len(tb):
+                    ok = np.isfinite(ta) & np.isfinite(tb)
+                    if ok.any():
+                        q = [50.0 * (1.0 - level), 50.0 * (1.0 + level)]
+                        row["diff_lo"], row["diff_hi"] = np.percentile(ta[ok] - tb[ok], q)
+                        row["rel_lo"], row["rel_hi"] = np.percentile((ta[ok] - tb[ok]) / tb[ok], q)
+                        row["n_bootstrap_ok"] = int(ok.sum())
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def compare_models(results: pd.DataFrame, pairs=DEFAULT_PAIRS, limit_states=None, n_bootstrap=200,
+                   ci_level=0.90, random_state=0, limits=None, extra_limits=()) -> dict[str, pd.DataFrame]:
+    """The three comparison tables of a results table, keyed by name."""
+    from fragility.curves import fit_curves
+
+    if results["model"].nunique() < 2:
+        raise UserInputError("the results hold a single contact model; nothing to compare")
+    curves = fit_curves(results, limits=limits, extra_limits=extra_limits, limit_states=limit_states,
+                        n_bootstrap=n_bootstrap, ci_level=ci_level, random_state=random_state)
+    return {
+        "relative_differences": relative_differences(results, pairs),
+        "disagreement": decision_disagreement(results, pairs, limit_states, limits, extra_limits),
+        "median_differences": median_differences(curves, pairs),
+    }
