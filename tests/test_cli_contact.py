@@ -1,0 +1,66 @@
+"""The `fragility contact` and `fragility profiles` commands, run as a user would (subprocess)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run_cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "fragility", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+def test_contact_json_for_a_loaded_centred_wheelset(tmp_path):
+    """Model 4, centred wheelset carrying 2 x 68.6 kN: one tread contact per wheel (1:40 tread on the
+    R300 crown, K ~ 9.1e10, seed §4.1), vertical wheel forces 68.6 kN, every documented key present."""
+    p = run_cli("contact", "--model", "4", "--y-mm", "0", "--load-kN", "68.6", "--json", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["model"] == 4
+    keys = {"y_wheel_mm", "contact_angle_deg", "rolling_radius_m", "delta_mm", "k_N_per_m1.5", "normal_force_N",
+            "zone", "wheel_segment", "rail_segment", "wheel_profile_radius_m", "rail_profile_radius_m",
+            "semi_axes_mm", "patch_to_radius"}
+    for side in ("left", "right"):
+        (c,) = out["wheels"][side]
+        assert keys <= set(c)
+        assert c["zone"] == "tread" and c["wheel_segment"] == "1:40 tread" and c["rail_segment"] == "R300 crown"
+        assert c["wheel_profile_radius_m"] is None and c["rail_profile_radius_m"] == pytest.approx(0.3)
+        assert c["k_N_per_m1.5"] == pytest.approx(9.2e10, rel=0.05)
+        assert out["wheel_forces_N"][side]["vertical"] == pytest.approx(68.6e3, rel=1e-6)
+    assert out["wheels"]["left"][0]["y_wheel_mm"] == pytest.approx(out["wheels"]["right"][0]["y_wheel_mm"])
+
+
+def test_contact_table_and_seed_option(tmp_path):
+    """The human form names the model and segments; --seed-curvature-signs lowers K on the R450 arc to the
+    seed's ~8.2e10 (seed §4.2.1)."""
+    p = run_cli("contact", "--model", "4", "--y-mm", "4", "--load-kN", "68.6", cwd=tmp_path)
+    assert p.returncode == 0 and "Model 4" in p.stdout and "R450 tread arc" in p.stdout
+    p = run_cli("contact", "--model", "4", "--y-mm", "4", "--load-kN", "68.6", "--seed-curvature-signs", "--json")
+    c = json.loads(p.stdout)["wheels"]["left"][0]
+    assert c["wheel_segment"] == "R450 tread arc" and c["k_N_per_m1.5"] == pytest.approx(8.21e10, rel=0.05)
+
+
+@pytest.mark.parametrize("args", [
+    ("contact", "--model", "5", "--y-mm", "0", "--load-kN", "68.6"),
+    ("contact", "--model", "4", "--y-mm", "0", "--load-kN", "-5"),
+    ("contact", "--model", "4", "--y-mm", "0"),
+    ("contact", "--model", "2", "--y-mm", "0", "--dz-mm", "0.05", "--wheel-profile", "nosuch.prw"),
+    ("profiles", "nosuch.prr"),
+])
+def test_bad_arguments_give_one_line_and_exit_code_2(tmp_path, args):
+    p = run_cli(*args, cwd=tmp_path)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+    assert p.stdout == ""
+
+
+def test_profiles_json_lists_signed_radii_and_segments():
+    p = run_cli("profiles", "LMA", "--json", "--step-mm", "0.5")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["kind"] == "wheel" and {"x_mm", "height_mm", "slope", "radius_m", "segment"} <= set(out["points"][0])
+    root = [q for q in out["points"] if q["segment"] == "R14 flange root"]
+    assert root and all(q["radius_m"] == pytest.approx(-0.014) for q in root)
+    assert max(q["height_mm"] for q in out["points"]) == pytest.approx(28.0, abs=0.01)
