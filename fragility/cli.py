@@ -17,6 +17,7 @@ from fragility.errors import UserInputError
 
 #: subcommand name -> module that implements it (order = order in ``--help``)
 COMMANDS = {
+    "run": "fragility.commands.run",
     "profiles": "fragility.commands.profiles",
     "contact": "fragility.commands.contact",
     "records": "fragility.commands.records",
