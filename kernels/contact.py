@@ -6,7 +6,8 @@ this module follows it step by step, as a serial scan over the wheel samples ins
 parallel loop the caller runs (one case per iteration). On top of it come the tangential forces:
 
 * creepages from the wheelset's motion: the velocity of the wheel material point at the contact,
-  v_O + omega x (P - O) with omega = (V / r0) l + roll rate e_X + yaw rate e_Z, minus the rail's
+  v_O + omega x (P - O) with omega = (V / r_spin) l + roll rate e_X + yaw rate e_Z (r_spin: the
+  assembly's spin radius, by default the nominal radius), minus the rail's
   velocity, resolved on (e_X, t2, n_c) and divided by V; spin = omega . n_c / V;
 * Kalker's linear theory (physics_facts.md §7.2): F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp,
   M_z = f23 xi_y - f33 xi_sp, f11 = G a b C11, f22 = G a b C22, f23 = G (ab)^1.5 C23,
@@ -30,19 +31,22 @@ from kernels import runtime
 from kernels.contact_tables import (C, MAX_CONTACTS, N_CONTACT_FIELDS, N_STATE, N_TOTAL, PF, PI, S,
                                     ContactTables)
 
-NEWTON_VERTICAL = 3
-NEWTON_NORMAL = 4
+NEWTON_VERTICAL = 2
+NEWTON_NORMAL = 3
+#: local-vertical gap (m) beyond which a wheel sample is not searched further. The local-vertical
+#: and the track-vertical gap of a point have the same sign (both lines leave the point upward and
+#: meet the same surface), so a sample with local gap below -SKIP_GAP cannot be penetrating.
+SKIP_GAP = 1e-5
+#: lateral margin (m) of the scanned wheel-sample range around the rail's span
+SCAN_MARGIN = 1.0e-2
 
 
 # ------------------------------------------------------------------------------ profile lookups
 @ti.func
-def rail_profile(tf: ti.template(), tin: ti.template(), x):
-    """Rail height and slope at local x (m): cubic Hermite, linear beyond the sampled span."""
-    n = tin[PI["n_rail"]]
-    x0 = tf[PF["rail_x0"]]
-    dx = tf[PF["rail_dx"]]
-    oz = tin[PI["r_z"]]
-    odz = tin[PI["r_dz"]]
+def rail_profile_at(tf: ti.template(), n, x0, dx, oz, odz, x):
+    """Rail height and slope at local x (m): cubic Hermite, linear beyond the sampled span.
+
+    Table values (sample count, origin, step, block offsets) are passed in, hoisted by the caller."""
     u = (x - x0) / dx
     f = 0.0
     fp = 0.0
@@ -70,14 +74,27 @@ def rail_profile(tf: ti.template(), tin: ti.template(), x):
 
 
 @ti.func
-def line_to_rail(tf: ti.template(), tin: ti.template(), px, pz, ux, uz, lam0, iters):
-    """Newton for lam: p + lam u (rail local frame) on the rail surface."""
+def rail_profile(tf: ti.template(), tin: ti.template(), x):
+    return rail_profile_at(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]],
+                           tin[PI["r_dz"]], x)
+
+
+@ti.func
+def newton_to_rail(tf: ti.template(), n, x0, dx, oz, odz, px, pz, ux, uz, lam0, iters):
+    """Newton for lam: p + lam u (rail local frame) on the rail surface (hoisted table values)."""
     lam = lam0
     for _ in range(iters):
-        f, fp, _ins = rail_profile(tf, tin, px + lam * ux)
+        f, fp, _ins = rail_profile_at(tf, n, x0, dx, oz, odz, px + lam * ux)
         lam = lam - (pz + lam * uz - f) / (uz - fp * ux)
-    _f, _fp, inside = rail_profile(tf, tin, px + lam * ux)
+    _f, _fp, inside = rail_profile_at(tf, n, x0, dx, oz, odz, px + lam * ux)
     return lam, px + lam * ux, inside
+
+
+@ti.func
+def line_to_rail(tf: ti.template(), tin: ti.template(), px, pz, ux, uz, lam0, iters):
+    """Newton for lam: p + lam u (rail local frame) on the rail surface."""
+    return newton_to_rail(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]],
+                          tin[PI["r_dz"]], px, pz, ux, uz, lam0, iters)
 
 
 @ti.func
@@ -297,7 +314,7 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     px = Xc
     py = Yc - Yw
     pz = Zc - (r0 + Zw)
-    Om = V / r0
+    Om = V / tf[PF["spin_radius"]]
     wx = Om * lx + vphi
     wy = Om * ly
     wz = Om * lz + vpsi
@@ -372,7 +389,11 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
 @ti.func
 def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, model,
                    Yw, Zw, phi, psi, vY, vZ, vphi, vpsi, V, rdY, rdZ, rdg, rvY, rvZ):
-    """Find and evaluate every contact of one wheel; returns how many were written to ``out``."""
+    """Find and evaluate every contact of one wheel.
+
+    Returns (number of contacts written to ``out``, largest vertical penetration over the wheel
+    samples lying over the rail — negative: the smallest vertical wheel-rail gap, i.e. wheel lift).
+    """
     sigma = 1.0 - 2.0 * side
     lx = -ti.cos(phi) * ti.sin(psi)
     ly = ti.cos(phi) * ti.cos(psi)
@@ -385,24 +406,63 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
     in_zone = 0
     best = -1.0e30
     best_k = -1
+    lam_max = -1.0e30
+    # table values used in the hot loop, loaded once
+    wx0 = tf[PF["wheel_x0"]]
+    wdx = tf[PF["wheel_dx"]]
+    b0 = tf[PF["b0"]]
+    r0 = tf[PF["r0"]]
+    o_h = tin[PI["w_h"]]
+    o_s = tin[PI["w_slope"]]
+    nr = tin[PI["n_rail"]]
+    rx0 = tf[PF["rail_x0"]]
+    rdx = tf[PF["rail_dx"]]
+    o_z = tin[PI["r_z"]]
+    o_dz = tin[PI["r_dz"]]
+    ry0 = tf[PF["rail_y0"]]
+    rz0 = tf[PF["rail_z0"]]
+    # only wheel samples lying over the rail can touch it: x_w = x_r + Y_r0 - b0 + sigma (dY - Y_w),
+    # widened by SCAN_MARGIN for roll, yaw and cant (samples outside are never inside the rail span)
+    shift = ry0 - b0 + sigma * (rdY - Yw)
+    k_lo = ti.max(ti.cast(ti.floor((rx0 + shift - SCAN_MARGIN - wx0) / wdx), ti.i32), 0)
+    k_hi = ti.min(ti.cast(ti.ceil((rx0 + (nr - 1) * rdx + shift + SCAN_MARGIN - wx0) / wdx), ti.i32) + 1, nw)
+    D = 1.0 - lx * lx
     # pass 1: segment search; the chosen sample of each zone is parked in out[..., "x_wheel"]
-    for k in range(nw):
-        _x, d, r, t = wheel_sample(tf, tin, k, sigma)
-        _X, Y, Z, nY, nZ = trace_point(tf, d, r, t, Yw, Zw, lx, ly, lz)
-        # vertical penetration only (the normal search runs inside the zones)
-        Yt = sigma * (Y - rdY) - tf[PF["rail_y0"]]
-        Zt = Z - rdZ - tf[PF["rail_z0"]]
+    for k in range(k_lo, k_hi):
+        xw = wx0 + k * wdx
+        d = sigma * (b0 + xw)
+        r = r0 + tf[o_h + k]
+        t = sigma * tf[o_s + k]
+        s_ = ti.sqrt(ti.max(1.0 - lx * lx * (1.0 + t * t), 0.0))
+        rho_y = (-t * lx * lx * ly + lz * s_) / D
+        rho_z = (-t * lx * lx * lz - ly * s_) / D
+        Y = Yw + d * ly + r * rho_y
+        Z = r0 + Zw + d * lz + r * rho_z
+        Yt = sigma * (Y - rdY) - ry0
+        Zt = Z - rdZ - rz0
         px = Yt * cg + Zt * sg
         pz = -Yt * sg + Zt * cg
-        f0, _fp, _ins = rail_profile(tf, tin, px)
-        lam_v, _xv, in_v = line_to_rail(tf, tin, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
+        f0, _fp, in0 = rail_profile_at(tf, nr, rx0, rdx, o_z, o_dz, px)
+        # samples well clear of the rail (local-vertical gap beyond SKIP_GAP) cannot penetrate:
+        # skip their Newton iterations; their gap estimate still serves the wheel-lift measure
+        lam_v = f0 - pz
+        in_v = in0
+        if lam_v > -SKIP_GAP:
+            lam_v, _xv, in_v = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, sg, cg, f0 - pz,
+                                              NEWTON_VERTICAL)
+        if in_v == 1 and lam_v > lam_max:
+            lam_max = lam_v
         pen = in_v == 1 and lam_v > 0.0
         if pen:
             metric = lam_v
             if model >= 3:
+                q = ti.sqrt(1.0 + t * t)
+                nY = (rho_y - t * ly) / q
+                nZ = (rho_z - t * lz) / q
                 ux = -sigma * nY * cg - nZ * sg
                 uz = sigma * nY * sg - nZ * cg
-                lam_n, _xn, _in_n = line_to_rail(tf, tin, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
+                lam_n, _xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, ux, uz, lam_v * (-nZ),
+                                                   NEWTON_NORMAL)
                 metric = lam_n
             if in_zone == 0 and model != 1:
                 best = -1.0e30
@@ -424,7 +484,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
         k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)
         write_contact(tf, tin, out, i_case, side, slot, k, model, sigma, Yw, Zw,
                       lx, ly, lz, rdY, rdZ, cg, sg, vY, vZ, vphi, vpsi, V, rvY, rvZ)
-    return n_found
+    return n_found, lam_max
 
 
 @ti.func
@@ -465,7 +525,7 @@ def _static_contact_kernel(tf: ti.types.ndarray(dtype=ti.f64, ndim=1),
         for side in range(2):
             c = S["rail_l_dy"] + 3 * side      # dY, dZ, d_gamma of this side's rail
             v = S["rail_l_vy"] + 2 * side      # vY, vZ
-            n = wheel_contacts(tf, tin, out, i_case, side, models[i_case],
+            n, _lam_max = wheel_contacts(tf, tin, out, i_case, side, models[i_case],
                                states[i_case, S["y"]], states[i_case, S["z"]],
                                states[i_case, S["roll"]], states[i_case, S["yaw"]],
                                states[i_case, S["vy"]], states[i_case, S["vz"]],

@@ -14,13 +14,14 @@ The algorithm, shared by both implementations (the Taichi docstrings refer here)
    direction (l_x, l_y, l_z) = (-cos(phi) sin(psi), cos(phi) cos(psi), sin(phi)). Trace point
    P = O + d l + r rho; outward wheel normal n_w = (rho - t l) / sqrt(1 + t^2) (n_w,x = 0).
 2. **Vertical search**: the rail surface on the vertical line through P (Newton in the rail's
-   local frame on its cubic-Hermite profile, 3 iterations); vertical penetration delta_z > 0
+   local frame on its cubic-Hermite profile, 2 iterations from the local-vertical gap, converged
+   to 1e-16 m since the cant tilts the line by only 1/40); vertical penetration delta_z > 0
    when the rail surface lies above P; Delta Z = -delta_z (Eq. 5).
 3. **Zones** (segment search): maximal runs of samples with Delta Z < 0. Model 1 keeps only the
    sample of largest delta_z over the whole wheel (single point); Models 2–4 keep one contact per
    zone (at most MAX_CONTACTS, in order of lateral position).
-4. **Normal search** (Eq. 3, Models 3–4): the rail surface along -n_w from P (Newton, 4
-   iterations from delta_z n_c,z); the zone's contact is its sample of largest normal
+4. **Normal search** (Eq. 3, Models 3–4): the rail surface along -n_w from P (Newton, 3
+   iterations from delta_z n_c,z, converged to 1e-17 m); the zone's contact is its sample of largest normal
    penetration. Models 1–2 take the sample of largest delta_z.
 5. **Refinement**: a parabola through the chosen sample and its neighbours in the model's
    metric gives the sub-sample offset s in [-1/2, 1/2]; delta_z and delta_n are each evaluated
@@ -41,8 +42,8 @@ import numpy as np
 from kernels import hertz
 from kernels.contact_tables import MAX_CONTACTS, S, ContactTables
 
-NEWTON_VERTICAL = 3
-NEWTON_NORMAL = 4
+NEWTON_VERTICAL = 2
+NEWTON_NORMAL = 3
 
 
 def _hermite(tab: ContactTables, x):

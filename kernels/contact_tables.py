@@ -76,7 +76,7 @@ N_TOTAL = len(TOTAL_FIELDS)
 FLOAT_SLOTS = (
     "r0", "b0", "rail_y0", "rail_z0", "cant", "young", "poisson", "shear_modulus", "friction",
     "emp_coef", "emp_exp", "seed_signs", "wheel_x0", "wheel_dx", "rail_x0", "rail_dx",
-    "hertz_th0", "hertz_dth", "kalker_q0", "kalker_dq", "flange_x", "speed_min",
+    "hertz_th0", "hertz_dth", "kalker_q0", "kalker_dq", "flange_x", "speed_min", "spin_radius",
 )
 INT_SLOTS = (
     "n_wheel", "n_rail", "n_hertz", "n_kalker",
@@ -108,6 +108,10 @@ class Assembly:
     empirical_exp: float = -0.115
     #: reproduce the seed paper's reading of the concave wheel arcs as convex (Model 4 only)
     seed_curvature_signs: bool = False
+    #: radius that sets the wheelset's spin, Omega = V / spin_radius (m). The wheelsets have no
+    #: spin DOF; the simulator sets this to the rolling radius of the centred wheelset so that a
+    #: centred wheelset runs free of longitudinal creep. None: the nominal radius.
+    spin_radius_m: float | None = None
 
     def __post_init__(self):
         checks = {
@@ -217,6 +221,7 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     fl[PF["kalker_dq"]] = kt.dq
     fl[PF["flange_x"]] = (wheel.flange_boundary_x if wheel.flange_boundary_x is not None else -1e3) * 1e-3
     fl[PF["speed_min"]] = 0.1
+    fl[PF["spin_radius"]] = asm.spin_radius_m if asm.spin_radius_m is not None else asm.nominal_radius_m
 
     float_blocks = {
         "w_h": wheel.h_mm * 1e-3, "w_slope": wheel.slope, "w_kappa": wheel.curvature_per_m,

@@ -19,10 +19,14 @@ from kernels import contact_numpy
 from kernels.contact_tables import S, ContactTables, zero_states
 
 
-def touch_height(tables: ContactTables, y: float, roll: float = 0.0, yaw: float = 0.0) -> tuple[float, float]:
-    """Z_w of first touch of the left and of the right wheel (m) at the given y, roll, yaw."""
-    st = zero_states(1)[0]
-    st[S["y"]], st[S["roll"]], st[S["yaw"]] = y, roll, yaw
+def touch_height(tables: ContactTables, y: float, roll: float = 0.0, yaw: float = 0.0,
+                 base_state: np.ndarray | None = None) -> tuple[float, float]:
+    """Z_w of first touch of the left and of the right wheel (m) at the given y, roll, yaw.
+
+    ``base_state`` supplies the rail displacements (default: undisturbed rails).
+    """
+    st = zero_states(1)[0] if base_state is None else np.array(base_state, float)
+    st[S["y"]], st[S["roll"]], st[S["yaw"]], st[S["z"]] = y, roll, yaw, 0.0
     out = []
     for side in (0, 1):
         frame = contact_numpy._rail_frame(tables, st, side)
@@ -42,7 +46,7 @@ CONTINUATION_STEP_M = 2.5e-4
 
 
 def solve_load(tables: ContactTables, model: int, y: float, wheel_load_N: float, yaw: float = 0.0,
-               speed: float = 0.0, rel_tol: float = 0.05) -> np.ndarray:
+               speed: float = 0.0, rel_tol: float = 0.05, base_state: np.ndarray | None = None) -> np.ndarray:
     """A state (N_STATE,) in which each wheel carries ``wheel_load_N`` vertically.
 
     Nested one-dimensional root finding, robust to the abrupt changes of the contact set near
@@ -59,13 +63,13 @@ def solve_load(tables: ContactTables, model: int, y: float, wheel_load_N: float,
     b = tables.assembly.rolling_half_span_m
 
     def loads(z, phi):
-        st = zero_states(1)
+        st = zero_states(1) if base_state is None else np.array(base_state, float)[None].copy()
         st[0, S["y"]], st[0, S["z"]], st[0, S["roll"]] = y, z, phi
         st[0, S["yaw"]], st[0, S["speed"]] = yaw, speed
         return st[0], contact.solve_static(tables, st, model)["totals"][0, :2, 2]
 
     def height_for_total(phi):
-        z_top = max(touch_height(tables, y, phi, yaw))          # above this no wheel touches
+        z_top = max(touch_height(tables, y, phi, yaw, base_state))  # above this no wheel touches
         f = lambda z: loads(z, phi)[1].sum() - 2.0 * wheel_load_N  # noqa: E731
         z_lo = z_top - 1e-4
         while f(z_lo) < 0.0:
@@ -78,7 +82,7 @@ def solve_load(tables: ContactTables, model: int, y: float, wheel_load_N: float,
         fz = loads(height_for_total(phi), phi)[1]
         return (fz[0] - fz[1]) / wheel_load_N
 
-    zl, zr = touch_height(tables, y, 0.0, yaw)
+    zl, zr = touch_height(tables, y, 0.0, yaw, base_state)
     phi0 = 0.5 * (zl - zr) / b                  # both wheels touch: z = zl - b phi = zr + b phi
     lo, hi = phi0 - 2e-4, phi0 + 2e-4
     for _ in range(40):

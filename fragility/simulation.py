@@ -1,0 +1,187 @@
+"""Cases in, results rows out: the bridge between the case table and the batch kernel.
+
+:func:`simulate_cases` takes the rows of one batch (pandas), loads and scales their records,
+draws their irregularity samples from their seeds, hands NumPy arrays to
+:func:`kernels.batch.run_batch` and returns one tidy row per case with every maximum and flag
+of :mod:`fragility.results_schema`. Taichi is initialised lazily, on the calling thread.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from fragility.errors import UserInputError
+from fragility.results_schema import WHEELS
+
+#: derived static states and contact tables, per (vehicle, track, wheel step) — computed once
+_CACHE: dict = {}
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    dt_s: float = 1e-4
+    arch: str = "cpu"
+    threads: int | None = None
+    irregularity_spectrum: str = "german_low"
+    vehicle: str = "crh2"
+    track: str = "crts2"
+    #: wheel profile sampling of the contact search (mm); 0.5 mm with the parabolic refinement
+    #: keeps penetrations exact for quadratic gaps (kernels/contact_numpy.py, step 5)
+    wheel_step_mm: float = 0.5
+    chunk_steps: int = 2000
+    #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
+    irregularity_ramp_m: float = 20.0
+
+
+@dataclass
+class SimulationResult:
+    table: pd.DataFrame
+    histories: dict = field(default_factory=dict)   # case_id -> DataFrame of channels
+    static: dict = field(default_factory=dict)
+
+
+def _model_setup(settings: SimulationSettings):
+    from fragility.model_params import load_model_params
+    from kernels.contact_tables import Assembly, build_tables
+
+    key = (settings.vehicle, settings.track, settings.wheel_step_mm)
+    if key not in _CACHE:
+        params = load_model_params(settings.vehicle, settings.track)
+        r0 = params.vehicle["nominal_radius_m"]
+        plain = build_tables(assembly=Assembly(nominal_radius_m=r0), wheel_step_mm=settings.wheel_step_mm)
+        tables = build_tables(assembly=Assembly(nominal_radius_m=r0, spin_radius_m=centred_rolling_radius(plain)),
+                              wheel_step_mm=settings.wheel_step_mm)
+        _CACHE[key] = {"params": params, "tables": tables, "static": {}}
+    return _CACHE[key]
+
+
+def centred_rolling_radius(tables) -> float:
+    """Rolling radius of the centred, statically loaded wheelset (m): the spin radius."""
+    from kernels import contact, wheelset_statics
+    from kernels.contact_tables import C
+
+    st = wheelset_statics.solve_load(tables, 4, 0.0, 6.0e4)
+    res = contact.solve_static(tables, st[None], 4)
+    return float(res["contacts"][0, 0, 0, C["rolling_radius"]])
+
+
+def _records(cases: pd.DataFrame, dt_s: float):
+    """Unique records of the batch (acc in m/s², dt) and each case's index into them (-1: none)."""
+    from fragility.records.io import load_record
+
+    names, index = [], []
+    arrays = []
+    for rec, scale in zip(cases["record"], cases["scale_factor"]):
+        if rec is None or (isinstance(rec, float) and math.isnan(rec)) or str(rec) in ("", "none") or scale == 0:
+            index.append(-1)
+            continue
+        rec = str(rec)
+        if rec not in names:
+            r = load_record(rec)
+            names.append(rec)
+            arrays.append((np.asarray(r.acc_mps2, float), r.dt_s))
+        index.append(names.index(rec))
+    return arrays, np.array(index, int)
+
+
+def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_length_m: float):
+    from fragility.irregularity import irregularity_arrays, sample_irregularity
+
+    step = 0.25
+    lengths = cases["speed_kmh"].to_numpy(float) / 3.6 * cases["duration_s"].to_numpy(float) + car_length_m + 10.0
+    length = float(lengths.max())
+    arrays = []
+    for seed in cases["irregularity_seed"]:
+        if int(seed) < 0:
+            n = int(math.ceil(length / step)) + 2
+            arrays.append(np.zeros((4, n)))
+        else:
+            s = sample_irregularity(int(seed), length, spectrum=settings.irregularity_spectrum, step_m=step)
+            arrays.append(irregularity_arrays(s))
+    n = max(a.shape[1] for a in arrays)
+    out = np.zeros((len(arrays), 4, n))
+    for i, a in enumerate(arrays):
+        out[i, :, :a.shape[1]] = a
+        out[i, :, a.shape[1]:] = a[:, -1:]
+    return out, step
+
+
+def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSettings(), progress=None,
+              history_case_ids=(), history_decimation: int = 10) -> SimulationResult:
+    """Simulate the rows of ``cases`` in one batch kernel (see module docstring)."""
+    from kernels import batch
+
+    required = ("case_id", "model", "record", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s")
+    missing = [c for c in required if c not in cases.columns]
+    if missing:
+        raise UserInputError(f"case table lacks column(s) {', '.join(missing)}")
+    if len(cases) == 0:
+        raise UserInputError("no cases to simulate")
+    models = cases["model"].to_numpy(int)
+    if np.any((models < 1) | (models > 4)):
+        raise UserInputError("contact model must be 1, 2, 3 or 4")
+    if np.any(cases["scale_factor"].to_numpy(float) < 0):
+        raise UserInputError("record scale factors must not be negative")
+    if np.any(cases["duration_s"].to_numpy(float) <= 0) or np.any(cases["speed_kmh"].to_numpy(float) < 0):
+        raise UserInputError("durations must be positive and speeds not negative")
+    if not settings.dt_s > 0:
+        raise UserInputError("the time step must be positive")
+    setup = _model_setup(settings)
+    params, tables = setup["params"], setup["tables"]
+    v = params.vehicle
+    records, rec_index = _records(cases, settings.dt_s)
+    car_length = 2 * (v["bogie_half_distance_m"] + v["wheelbase_half_m"])
+    irr, irr_step = _irregularities(cases, settings, car_length)
+    case_arrays = {
+        "model": models,
+        "speed_mps": cases["speed_kmh"].to_numpy(float) / 3.6,
+        "duration_s": cases["duration_s"].to_numpy(float),
+        "record": rec_index,
+        "scale": cases["scale_factor"].to_numpy(float),
+        "irr_ramp_m": np.full(len(cases), settings.irregularity_ramp_m),
+    }
+    ids = list(cases["case_id"].to_numpy(int))
+    hist_rows = [ids.index(c) for c in history_case_ids if c in ids]
+    res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, case_arrays, records, irr, irr_step,
+                          dt=settings.dt_s, chunk_steps=settings.chunk_steps, history_cases=hist_rows,
+                          history_decimation=history_decimation, progress=progress, threads=settings.threads,
+                          arch=settings.arch, static_cache=setup["static"])
+    table = peaks_table(res, ids, params.wheel_load_N)
+    histories = {ids[r]: pd.DataFrame(h, columns=batch.HIST_CHANNELS) for r, h in res["histories"].items()}
+    return SimulationResult(table=table, histories=histories, static=res["static"])
+
+
+def peaks_table(res: dict, case_ids, wheel_load_N: float) -> pd.DataFrame:
+    """Kernel peaks -> the results-schema columns (SI converted to kN / mm at this edge)."""
+    from kernels import batch
+
+    pk = res["peaks"]
+    W = batch.N_WHEEL_PEAKS
+    out = {"case_id": np.asarray(case_ids, int)}
+    for w, name in enumerate(WHEELS):
+        out[f"max_qp_{name}"] = pk[:, w * W + 0]
+        out[f"max_dpp_{name}"] = pk[:, w * W + 1]
+        out[f"max_fy_kN_{name}"] = pk[:, w * W + 2] / 1e3
+        out[f"max_fz_kN_{name}"] = pk[:, w * W + 3] / 1e3
+        out[f"max_lift_mm_{name}"] = pk[:, w * W + 4] * 1e3
+    for k in range(4):
+        out[f"max_sum_q_kN_ws{k + 1}"] = pk[:, batch.PK_SUMQ + k] / 1e3
+    df = pd.DataFrame(out)
+    for prefix, overall in (("max_qp", "max_qp"), ("max_dpp", "max_dpp"), ("max_fy_kN", "max_fy_kN"),
+                            ("max_fz_kN", "max_fz_kN"), ("max_lift_mm", "max_wheel_lift_mm")):
+        df[overall] = df[[f"{prefix}_{w}" for w in WHEELS]].max(axis=1)
+    df["max_sum_q_kN"] = df[[f"max_sum_q_kN_ws{k + 1}" for k in range(4)]].max(axis=1)
+    df["max_contacts"] = res["max_contacts"].astype(int)
+    df["derailed"] = res["status"] == batch.STATUS_DERAILED
+    df["diverged"] = res["status"] == batch.STATUS_DIVERGED
+    df["t_stop_s"] = res["t_stop"]
+    return df
+
+
+def simulate_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSettings(), progress=None) -> pd.DataFrame:
+    """The campaign runner's entry point: one results row per case (no histories)."""
+    return run_cases(cases, settings, progress).table
