@@ -13,12 +13,12 @@ array), speed, duration, static wheelset poses, irregularity grid. A case that d
 lift over the flange height, or the wheelset off the rail head laterally) or diverges (a
 non-finite or absurd state) stops where it is, keeps its maxima and never touches other cases.
 
-Threads: Taichi's CPU backend hands a parallel range-for to its thread pool in blocks; the
-block size is chosen from the loop's trip count, so a loop over 64–512 cases ran as a single
-block on one thread. The outermost loop therefore runs over ``n_threads`` interleaved *lanes*
-with ``ti.loop_config(block_dim=1)``; each lane advances cases lane, lane + n_threads, ... in
-turn. Every case's arithmetic is the same whatever the lane, so results do not depend on the
-batch composition or order.
+Threads: Taichi 1.7.4's CPU backend hands a parallel range-for to at most one thread per 512
+iterations (measured here: 64-512 iterations of long serial bodies ran on one thread whatever
+``ti.loop_config`` said, 1024 on two). The case loop is therefore padded to 512 iterations per
+thread: iteration j runs case j // pad when j % pad == 0 and is empty otherwise, so each case
+becomes its own task and the thread pool spreads them over all threads. The arithmetic of a case
+does not depend on the padding, the batch composition or the order: results are batch-invariant.
 """
 
 import numpy as np
@@ -60,7 +60,7 @@ H_ZONE = 1 + 8 * 4
 H_YWS = H_ZONE + 8 * 2 * 3
 
 #: simulation constants (slots of the small ``sim`` array)
-SIM_SLOTS = ("g", "flange_height_m", "derail_lateral_m", "diverge_limit", "hist_decimation", "n_threads",
+SIM_SLOTS = ("g", "flange_height_m", "derail_lateral_m", "diverge_limit", "hist_decimation", "lane_pad",
              "lift_min_load_N", "profile_skip")
 #: profiling aid for benchmarks/: bits of sim["profile_skip"] switch stages off (never in production)
 SKIP_CONTACT, SKIP_TRACK, SKIP_SUSPENSION = 1, 2, 4
@@ -299,12 +299,11 @@ def _advance(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(d
              peaks: ti.types.ndarray(dtype=ti.f64, ndim=2), hist: ti.types.ndarray(dtype=ti.f64, ndim=3),
              n_steps: ti.i32, dt: ti.f64):
     n_cases = X.shape[0]
-    n_lanes = ti.cast(sim[SP["n_threads"]], ti.i32)
-    ti.loop_config(block_dim=1)
-    for lane in range(n_lanes):
-        i = lane
-        while i < n_cases:
-            n_dof = X.shape[1]
+    pad = ti.cast(sim[SP["lane_pad"]], ti.i32)
+    n_dof = X.shape[1]
+    for j in range(n_cases * pad):
+        if j % pad == 0:
+            i = j // pad
             if case_i[i, CI["step"]] == 0 and case_i[i, CI["status"]] == STATUS_RUNNING:
                 evaluate(tf, tin, vp, tp, sim, inv_mass, X, V, A, F, case_i, case_f, rec, irr, cout, ctot, peaks,
                          hist, i, 0.0)
@@ -324,7 +323,6 @@ def _advance(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(d
                     if case_i[i, CI["status"]] == STATUS_RUNNING and t >= case_f[i, CF["duration_s"]] - 0.5 * dt:
                         case_i[i, CI["status"]] = STATUS_DONE
                         case_f[i, CF["t_stop"]] = t
-            i += n_lanes
 
 
 @ti.kernel
@@ -417,12 +415,14 @@ def run_batch(tables, vp: np.ndarray, vp_named: dict, tp: np.ndarray, cases: dic
     model = np.asarray(cases["model"], np.int32)
     n_cases = model.size
     tp = np.array(tp, float)
+    # whole bays behind, so the wheels sit at the same place relative to the fasteners whatever the margin
+    s = tp[TP["fastener_spacing_m"]]
+    tp[TP["window_behind_m"]] = np.ceil(tp[TP["window_behind_m"]] / s - 1e-9) * s
     tp[TP["n_nodes"]] = window_nodes(vp, tp)
     tp[TP["rail_crown_y_m"]] = tables.rail_y0
     n = int(tp[TP["n_nodes"]])
     nd = n_dof(n)
     inv_mass = inverse_masses(vp_named, tp)
-    s = tp[TP["fastener_spacing_m"]]
     lc, lt = vp[VP["bogie_half_distance_m"]], vp[VP["wheelbase_half_m"]]
     # window and car at t = 0: the rear node window_behind + one bay behind the last wheelset
     x_rear0 = 0.0
@@ -498,7 +498,10 @@ def run_batch(tables, vp: np.ndarray, vp_named: dict, tp: np.ndarray, cases: dic
     sim[SP["derail_lateral_m"]] = 0.045
     sim[SP["diverge_limit"]] = 10.0
     sim[SP["hist_decimation"]] = history_decimation
-    sim[SP["n_threads"]] = n_threads
+    # Taichi 1.7.4 gives a parallel range-for one thread per 512 iterations (measured: 64-512
+    # iterations ran on one thread, 1024 on two), so the case loop is padded to 512 per thread:
+    # iteration j runs case j // pad when j % pad == 0, the others are empty.
+    sim[SP["lane_pad"]] = max(1, int(np.ceil(512 * n_threads / n_cases)))
     sim[SP["lift_min_load_N"]] = 1000.0
     for k, v in (sim_overrides or {}).items():
         sim[SP[k]] = v

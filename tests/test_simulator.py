@@ -1,0 +1,123 @@
+"""The batch simulator: static equilibrium, rest, batch invariance, flags, window truncation."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fragility.model_params import load_model_params
+from fragility.simulation import SimulationSettings, run_cases
+
+ELCENTRO_PGA_G = 0.31882
+
+
+def _cases(n, **kw):
+    base = dict(case_id=range(n), model=[1 + i % 4 for i in range(n)], record=["none"] * n, scale_factor=[0.0] * n,
+                irregularity_seed=[-1] * n, speed_kmh=[0.0] * n, duration_s=[0.05] * n)
+    base.update(kw)
+    return pd.DataFrame(base)
+
+
+def test_static_equilibrium_carries_the_car_weight():
+    """At rest every wheel carries m_total g / 8 (m_total from the vehicle data file: car body, two
+    bogies, four wheelsets) within 0.5 %, under every contact model."""
+    params = load_model_params()
+    v = params.vehicle
+    expected = (v["car_mass_kg"] + 2 * v["bogie_mass_kg"] + 4 * v["wheelset_mass_kg"]) * 9.81 / 8 / 1e3
+    res = run_cases(_cases(4, duration_s=[0.01] * 4))
+    fz = res.table[[c for c in res.table.columns if c.startswith("max_fz_kN_w")]].to_numpy()
+    assert np.allclose(fz, expected, rtol=5e-3)
+    assert (res.table["max_dpp"].abs() < 1e-6).all()
+
+
+def test_state_stays_at_equilibrium_at_rest():
+    """No speed, no irregularity, no ground motion: after 1 s no vehicle DOF has drifted by 1e-9 m
+    (or rad) from the static state (Newton's first law; the static solve is consistent with the
+    kernel's forces, the track stiffness being probed from them)."""
+    from kernels import batch
+    from kernels.contact_tables import build_tables
+
+    params = load_model_params()
+    tables = build_tables(wheel_step_mm=0.5)
+    cases = {"model": np.array([4]), "speed_mps": np.zeros(1), "duration_s": np.ones(1), "record": np.array([-1])}
+    res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, cases, [], np.zeros((1, 4, 100)), 0.25)
+    assert res["status"][0] == batch.STATUS_DONE
+    assert np.max(np.abs(res["final_state"][0, :batch.VEHICLE_END])) < 1e-9
+
+
+def _seismic(n, seed0=3):
+    return _cases(n, record=["elcentro_1940_ns"] * n, scale_factor=[0.3 / ELCENTRO_PGA_G] * n,
+                  irregularity_seed=[seed0 + i // 4 for i in range(n)], speed_kmh=[300.0] * n, duration_s=[0.3] * n)
+
+
+def test_batch_invariance():
+    """A case's maxima do not depend on its batch companions or their order (1e-9 relative)."""
+    cases = _seismic(8)
+    together = run_cases(cases).table.set_index("case_id")
+    reverse = run_cases(cases.iloc[::-1].reset_index(drop=True)).table.set_index("case_id")
+    alone = run_cases(cases.iloc[[5]].reset_index(drop=True)).table.set_index("case_id")
+    cols = [c for c in together.columns if c.startswith("max_")]
+    assert np.allclose(together.loc[:, cols], reverse.loc[together.index, cols], rtol=1e-9, atol=1e-12)
+    assert np.allclose(together.loc[[5], cols], alone.loc[[5], cols], rtol=1e-9, atol=1e-12)
+    assert together["max_fz_kN"].gt(40).all()          # the cases are in contact and loaded
+
+
+def test_absurd_shaking_derails_and_stops_alone(tmp_path):
+    """A 3 g, 1.5 Hz lateral sine is flagged derailed and stops early; the ordinary cases of its batch
+    run to the end, finite and unaffected (same maxima as without it)."""
+    t = np.arange(0, 2.0, 0.005)
+    path = tmp_path / "sine3g.txt"
+    path.write_text("# units: g\n" + "\n".join(f"{a:.4f} {3.0 * np.sin(2 * np.pi * 1.5 * a):.6f}" for a in t))
+    normal = _seismic(3)
+    violent = normal.iloc[[0]].assign(case_id=99, record=str(path), scale_factor=1.0, duration_s=1.5)
+    mixed = run_cases(pd.concat([normal, violent], ignore_index=True)).table.set_index("case_id")
+    assert bool(mixed.loc[99, "derailed"]) and mixed.loc[99, "t_stop_s"] < 1.5
+    assert not mixed.loc[[0, 1, 2], "derailed"].any() and not mixed["diverged"].any()
+    alone = run_cases(normal).table.set_index("case_id")
+    cols = [c for c in alone.columns if c.startswith("max_")]
+    assert np.allclose(mixed.loc[[0, 1, 2], cols], alone[cols], rtol=1e-9, atol=1e-12)
+    assert np.isfinite(mixed.loc[[0, 1, 2], cols].to_numpy()).all()
+
+
+def test_track_stiffness_is_symmetric_and_positive_definite():
+    """The track's internal forces are those of springs and beams (a conservative elastic system):
+    the stiffness probed from the kernel is symmetric, and positive definite once the clamped ends
+    are removed."""
+    from kernels import batch, statics
+    from kernels.layout import FF_END, TP, rail_offset
+
+    params = load_model_params()
+    tp = params.tp.copy()
+    tp[TP["n_nodes"]] = 12
+    K = statics.track_stiffness(tp)
+    assert np.allclose(K, K.T, rtol=1e-9, atol=1e-6 * np.abs(K).max())
+    n = 12
+    drop = set()
+    for side in range(2):
+        for j in (0, n - 1):
+            o = rail_offset(n, side, j) - FF_END
+            drop.update(range(o, o + 5))
+    keep = [k for k in range(K.shape[0]) if k not in drop]
+    assert np.linalg.eigvalsh(K[np.ix_(keep, keep)]).min() > 0
+    assert batch.window_nodes(params.vp, params.tp) > n
+
+
+def test_window_length_does_not_change_peak_forces():
+    """Doubling the window margins behind and ahead of the car changes the peak wheel-rail forces of a
+    seismic case by less than 2 % (the vehicle-induced track response is local)."""
+    import fragility.simulation as sim
+    from kernels.layout import TP
+
+    cases = _seismic(1).assign(duration_s=0.5)
+    short = run_cases(cases).table
+    setup = sim._model_setup(SimulationSettings())
+    tp0 = setup["params"].tp.copy()
+    try:
+        setup["params"].tp[TP["window_behind_m"]] *= 2
+        setup["params"].tp[TP["window_ahead_m"]] *= 2
+        setup["static"].clear()
+        long = run_cases(cases).table
+    finally:
+        setup["params"].tp[:] = tp0
+        setup["static"].clear()
+    for col in ("max_fy_kN", "max_fz_kN", "max_sum_q_kN"):
+        assert long[col][0] == pytest.approx(short[col][0], rel=0.02)
