@@ -20,6 +20,7 @@ COMMANDS = {
     "run": "fragility.commands.run",
     "profiles": "fragility.commands.profiles",
     "contact": "fragility.commands.contact",
+    "simulate": "fragility.commands.simulate",
     "records": "fragility.commands.records",
     "curves": "fragility.commands.curves",
     "compare": "fragility.commands.compare",
