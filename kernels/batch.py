@@ -326,22 +326,6 @@ def _advance(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(d
 
 
 @ti.kernel
-def _evaluate_only(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                   vp: ti.types.ndarray(dtype=ti.f64, ndim=1), tp: ti.types.ndarray(dtype=ti.f64, ndim=1),
-                   sim: ti.types.ndarray(dtype=ti.f64, ndim=1), inv_mass: ti.types.ndarray(dtype=ti.f64, ndim=1),
-                   X: ti.types.ndarray(dtype=ti.f64, ndim=2), V: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                   A: ti.types.ndarray(dtype=ti.f64, ndim=2), F: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                   case_i: ti.types.ndarray(dtype=ti.i32, ndim=2), case_f: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                   rec: ti.types.ndarray(dtype=ti.f64, ndim=1), irr: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                   cout: ti.types.ndarray(dtype=ti.f64, ndim=4), ctot: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                   peaks: ti.types.ndarray(dtype=ti.f64, ndim=2), hist: ti.types.ndarray(dtype=ti.f64, ndim=3)):
-    """Forces at the current state of every case (used by the host for the static solve)."""
-    for i in range(X.shape[0]):
-        evaluate(tf, tin, vp, tp, sim, inv_mass, X, V, A, F, case_i, case_f, rec, irr, cout, ctot, peaks, hist, i,
-                 0.0)
-
-
-@ti.kernel
 def _track_probe(tp: ti.types.ndarray(dtype=ti.f64, ndim=1), X: ti.types.ndarray(dtype=ti.f64, ndim=2),
                  V: ti.types.ndarray(dtype=ti.f64, ndim=2), F: ti.types.ndarray(dtype=ti.f64, ndim=2)):
     """Track internal forces for many displacement vectors (columns of the stiffness matrix)."""

@@ -1,22 +1,13 @@
 """``fragility contact``: the static contact solution of one wheelset state under one model."""
 
+from fragility.commands._args import contact_model
+
 HELP = "static wheel-rail contact of one wheelset state under one contact model (1-4)"
 
 
-def _model(text: str) -> int:
-    import argparse
-
-    try:
-        m = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid model {text!r} (choose 1, 2, 3 or 4)") from None
-    if m not in (1, 2, 3, 4):
-        raise argparse.ArgumentTypeError(f"unknown contact model {m} (choose 1, 2, 3 or 4)")
-    return m
-
 
 def add_arguments(p) -> None:
-    p.add_argument("--model", type=_model, required=True, help="contact model 1, 2, 3 or 4 (seed Table 1)")
+    p.add_argument("--model", type=contact_model, required=True, help="contact model 1, 2, 3 or 4 (seed Table 1)")
     p.add_argument("--y-mm", type=float, required=True, help="wheelset lateral displacement, mm (+ to the left)")
     p.add_argument("--roll-rad", type=float, default=None,
                    help="wheelset roll, rad (+ left end up); with --load-kN, held fixed instead of solved")

@@ -1,22 +1,13 @@
 """``fragility simulate``: one case per contact model on the same record and track, with time histories."""
 
+from fragility.commands._args import contact_model
+
 HELP = "simulate one case per contact model (same record, irregularity sample and speed) with time histories"
 
 
-def _model(text: str) -> int:
-    import argparse
-
-    try:
-        m = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid model {text!r} (choose 1, 2, 3 or 4)") from None
-    if m not in (1, 2, 3, 4):
-        raise argparse.ArgumentTypeError(f"unknown contact model {m} (choose 1, 2, 3 or 4)")
-    return m
-
 
 def add_arguments(p) -> None:
-    p.add_argument("--model", type=_model, nargs="+", default=[1, 2, 3, 4], help="contact models (default 1 2 3 4)")
+    p.add_argument("--model", type=contact_model, nargs="+", default=[1, 2, 3, 4], help="contact models (default 1 2 3 4)")
     p.add_argument("--record", default=None, help="shipped record name or record file; none: ordinary running")
     p.add_argument("--pga-g", type=float, default=None, help="scale the record to this PGA, g (0: no ground motion)")
     p.add_argument("--speed-kmh", type=float, default=300.0)
