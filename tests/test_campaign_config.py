@@ -24,7 +24,7 @@ def test_default_campaign_is_el_centro_models_1_to_4():
     assert c.models == (1, 2, 3, 4)
     assert c.intensity.measure == "pga_g" and c.intensity.levels == (0.1, 0.2, 0.3, 0.4)
     assert c.track.realizations == 3 and c.vehicle.speeds_kmh == (300.0,)
-    assert c.duration_s == 4.0 and c.batch_size == 64
+    assert c.duration_s == 8.0 and c.batch_size == 64
     assert c.n_cases == 4 * 3 * 4
     assert load_campaign(None) == c
 
