@@ -53,11 +53,16 @@ HIST_CHANNELS = (("t",) + tuple(f"{q}_w{k + 1}{'lr'[s]}" for k in range(4) for s
                                 for q in ("fy", "fz", "lift", "n_contacts"))
                  + tuple(f"{q}_z{z + 1}_w{k + 1}{'lr'[s]}" for k in range(4) for s in range(2) for z in range(2)
                          for q in ("delta", "k", "fn"))
-                 + tuple(f"y_rel_ws{k + 1}" for k in range(4)))   # wheelset lateral relative to its rails
+                 + tuple(f"y_rel_ws{k + 1}" for k in range(4))   # wheelset lateral relative to its rails
+                 # the leading wheelset's contact state (kernels.contact_tables.STATE_FIELDS subset):
+                 # enough to redo its static contact solution at any recorded instant
+                 + ("ws1_y", "ws1_z", "ws1_roll", "ws1_yaw", "ws1_rail_l_dy", "ws1_rail_l_dz", "ws1_rail_l_dgamma",
+                    "ws1_rail_r_dy", "ws1_rail_r_dz", "ws1_rail_r_dgamma"))
 N_HIST = len(HIST_CHANNELS)
 H_WHEEL = 1
 H_ZONE = 1 + 8 * 4
 H_YWS = H_ZONE + 8 * 2 * 3
+H_POSE = H_YWS + 4
 
 #: simulation constants (slots of the small ``sim`` array)
 SIM_SLOTS = ("g", "flange_height_m", "derail_lateral_m", "diverge_limit", "hist_decimation", "lane_pad",
@@ -153,6 +158,10 @@ def evaluate(tf: ti.template(), tin: ti.template(), vp: ti.template(), tp: ti.te
             dY = irregularity(irr, i, 2 + side, irr_step, xk, fade) + v_r - h_sc * phi_r
             dZ = irregularity(irr, i, side, irr_step, xk, fade) + w_r
             rail_lat_mean += 0.5 * dY
+            if record == 1 and k == 0:
+                hist[hslot, row, H_POSE + 4 + 3 * side] = dY
+                hist[hslot, row, H_POSE + 5 + 3 * side] = dZ
+                hist[hslot, row, H_POSE + 6 + 3 * side] = sig * phi_r
             nc, lam_max = wheel_contacts(tf, tin, cout, ic, side, model, Yw, Zw, roll, yaw,
                                          V[i, ws + DY], V[i, ws + DZ], V[i, ws + DROLL], V[i, ws + DYAW], speed,
                                          dY, dZ, sig * phi_r, dv_r - h_sc * dphi_r, dw_r)
@@ -205,6 +214,11 @@ def evaluate(tf: ti.template(), tin: ti.template(), vp: ti.template(), tp: ti.te
         peaks[i, PK_SUMQ + k] = ti.max(peaks[i, PK_SUMQ + k], ti.abs(ctot[ic, 2, 1]))
         if record == 1:
             hist[hslot, row, H_YWS + k] = Yw - rail_lat_mean
+            if k == 0:
+                hist[hslot, row, H_POSE + 0] = Yw
+                hist[hslot, row, H_POSE + 1] = Zw
+                hist[hslot, row, H_POSE + 2] = roll
+                hist[hslot, row, H_POSE + 3] = yaw
     # --- suspension and ground-motion inertia of the car
     if (skip & SKIP_SUSPENSION) == 0:
         suspension_forces(vp, X, V, F, i)
