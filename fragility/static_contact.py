@@ -71,7 +71,6 @@ def build_contact_tables(req: ContactRequest):
 
 def solve_contact(req: ContactRequest) -> dict:
     """Solve the request; the result dict is what ``--json`` prints."""
-    import numpy as np
 
     from kernels import contact, wheelset_statics
     from kernels.contact_tables import C, S, zero_states

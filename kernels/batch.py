@@ -26,10 +26,10 @@ import taichi as ti
 
 from kernels import runtime
 from kernels.contact import accumulate_totals, wheel_contacts
-from kernels.contact_tables import C, MAX_CONTACTS, N_CONTACT_FIELDS, N_TOTAL, PF
+from kernels.contact_tables import C, MAX_CONTACTS, N_CONTACT_FIELDS, N_TOTAL
 from kernels.integrator import zhai_update
 from kernels.layout import (BODY_DOF, DROLL, DY, DYAW, DZ, FF_BASE, FF_END, FF_RAIL_L, FF_SLAB, FREE_FIELD,
-                            LAYER_NODE_DOF, N_BODIES, RAIL_NODE_DOF, TP, VP, VEHICLE_END, WHEELSET0, base_offset,
+                            LAYER_NODE_DOF, N_BODIES, RAIL_NODE_DOF, TP, VP, WHEELSET0, base_offset,
                             n_dof, rail_offset, slab_offset)
 from kernels.track import add_rail_load, base_dof, node_of_slot, rail_dof, rail_motion, slab_dof, track_forces
 from kernels.vehicle import suspension_forces

@@ -3,7 +3,6 @@ against seed Eq. (7), and the seed's curvature-sign reading as an option."""
 
 import math
 
-import numpy as np
 import pytest
 
 from _hertz_reference import empirical_stiffness, hertz_stiffness

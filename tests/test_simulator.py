@@ -35,13 +35,14 @@ def test_state_stays_at_equilibrium_at_rest():
     kernel's forces, the track stiffness being probed from them)."""
     from kernels import batch
     from kernels.contact_tables import build_tables
+    from kernels.layout import VEHICLE_END
 
     params = load_model_params()
     tables = build_tables(wheel_step_mm=0.5)
     cases = {"model": np.array([4]), "speed_mps": np.zeros(1), "duration_s": np.ones(1), "record": np.array([-1])}
     res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, cases, [], np.zeros((1, 4, 100)), 0.25)
     assert res["status"][0] == batch.STATUS_DONE
-    assert np.max(np.abs(res["final_state"][0, :batch.VEHICLE_END])) < 1e-9
+    assert np.max(np.abs(res["final_state"][0, :VEHICLE_END])) < 1e-9
 
 
 def _seismic(n, seed0=3):
