@@ -24,6 +24,7 @@ COMMANDS = {
     "records": "fragility.commands.records",
     "curves": "fragility.commands.curves",
     "compare": "fragility.commands.compare",
+    "report": "fragility.commands.report",
 }
 
 EXIT_USAGE = 2

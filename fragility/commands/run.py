@@ -62,6 +62,8 @@ def after_store(out, campaign, summary: dict, as_json: bool) -> dict:
     extra = {}
     if summary.get("status") != "complete":
         return extra
+    from fragility.report import after_run
+    extra.update(after_run(out, as_json))
     curves = curves_summary(out, campaign)
     if curves is None:
         return extra

@@ -1,0 +1,611 @@
+"""The report of a results store: figures, tables and a browsable ``index.html`` (DESIGN.md §1).
+
+:func:`build_report` reads a results store and writes, into a temporary folder that is moved
+into place at the end (nothing half-written on error):
+
+* fragility curves per limit state, Models 1–4 overlaid, bootstrap bands, stripe fractions
+  (:func:`fragility.curves.fit_curves`; a curve without a finite fit is marked not identifiable);
+* the Models 1–4 comparison tables (:mod:`fragility.compare`, rendered by :mod:`fragility.tables`)
+  and the distributions of Δ12, Δ23, Δ34 per index;
+* the maximum indices per model against their limits (seed Table 3 style) and the maximum
+  wheel-rail forces per wheelset and side (seed Fig. 18 style);
+* one representative case under every model, re-run with time histories (the store keeps only
+  maxima): Fy, Fz, δ and K per contact zone, wheel lift (seed Figs. 13, 14, 16, 17) and the contact
+  state at the instant of peak lateral force (seed Fig. 15);
+* the records (acceleration, response spectrum) and irregularity samples (seed Figs. 11, 12);
+* ``index.html`` with every figure and table, captions and the campaign metadata (offline).
+
+The data of every figure is computed here; :mod:`fragility.report_plots` only draws.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from fragility.errors import UserInputError
+
+#: intensity of the default representative stripe, g
+DEFAULT_CASE_IM_G = 0.3
+#: the indices of the comparison and of the maxima table: (column, label, unit, limit state)
+INDICES = (("max_qp", "Q/P", "-", "qp"), ("max_dpp", "ΔP/P", "-", "dpp"), ("max_sum_q_kN", "ΣQ", "kN", "sum_q"),
+           ("max_wheel_lift_mm", "wheel lift", "mm", "lift"))
+IM_LABELS = {"pga_g": "PGA (g)", "sa_g": "Sa(T1) (g)"}
+WHEEL_LABELS = {f"w{i}{s}": f"WS{i} {'L' if s == 'l' else 'R'}" for i in range(1, 5) for s in "lr"}
+FORMATS = ("png", "pdf", "svg")
+
+
+@dataclass
+class Item:
+    """One entry of the report: a figure or a table, its files (relative to the report) and caption."""
+
+    section: str
+    kind: str            # "figure" | "table"
+    name: str
+    caption: str
+    files: list = field(default_factory=list)
+    html: str | None = None   # inline HTML of a table
+
+
+@dataclass
+class Report:
+    out: Path
+    items: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    case_id: int | None = None
+    manifest: dict = field(default_factory=dict)
+
+    @property
+    def files(self) -> list[str]:
+        names = [f for item in self.items for f in item.files]
+        return sorted(set(names) | {"index.html"})
+
+    def summary(self) -> dict:
+        return {"out": str(self.out), "files": self.files, "notes": list(self.notes),
+                "representative_case": self.case_id,
+                "figures": [f for it in self.items if it.kind == "figure" for f in it.files],
+                "tables": [f for it in self.items if it.kind == "table" for f in it.files]}
+
+
+# ---------------------------------------------------------------------------------------------
+# inputs
+# ---------------------------------------------------------------------------------------------
+
+def limits_from_manifest(manifest: dict):
+    """The shipped limit states with the campaign's own limits (manifest ``campaign.limits``) on top."""
+    from fragility.exceedance import load_limits, make_limit
+
+    limits = load_limits()
+    for name, spec in ((manifest.get("campaign") or {}).get("limits") or {}).items():
+        try:
+            limits[name] = make_limit(name, spec["column"], spec["limit"], unit=spec.get("unit", "-"),
+                                      description=spec.get("description", ""), source=spec.get("source", ""))
+        except (KeyError, TypeError):
+            continue
+    return limits
+
+
+def simulation_settings(manifest: dict):
+    """The simulator settings the campaign ran with (manifest ``campaign``), defaults elsewhere."""
+    from fragility.simulation import SimulationSettings
+
+    camp = manifest.get("campaign") or {}
+    kw = {}
+    if camp.get("dt_s"):
+        kw["dt_s"] = float(camp["dt_s"])
+    track = camp.get("track") or {}
+    if track.get("irregularity_spectrum"):
+        kw["irregularity_spectrum"] = track["irregularity_spectrum"]
+    if track.get("preset"):
+        kw["track"] = track["preset"]
+    if (camp.get("vehicle") or {}).get("preset"):
+        kw["vehicle"] = camp["vehicle"]["preset"]
+    return SimulationSettings(**kw)
+
+
+def record_specs(results_dir: Path, results: pd.DataFrame) -> dict[str, str]:
+    """Record name -> what the simulator loads (shipped name or absolute path of the store's copy)."""
+    from fragility.store import CASES, ResultsStore
+
+    specs = {str(r): str(r) for r in results["record"].unique()}
+    cases_path = results_dir / CASES
+    if cases_path.is_file():
+        cases = pd.read_parquet(cases_path, columns=["record", "record_spec"])
+        store = ResultsStore(results_dir)
+        for rec, spec in zip(cases["record"], cases["record_spec"]):
+            specs[str(rec)] = store.resolve_record(str(spec))
+    return specs
+
+
+def representative_group(results: pd.DataFrame, case_id: int | None = None) -> pd.DataFrame:
+    """The rows of the chosen case's input group (same record, sample, speed, stripe; every model).
+
+    Default: the stripe nearest :data:`DEFAULT_CASE_IM_G`, lowest case id there.
+    """
+    from fragility.results_schema import PAIR_KEYS
+
+    ok = results[~results["diverged"].astype(bool)]
+    if case_id is None:
+        pool = ok if len(ok) else results
+        levels = np.unique(pool["im"].to_numpy(float))
+        level = levels[np.argmin(np.abs(levels - DEFAULT_CASE_IM_G))]
+        case_id = int(pool.loc[pool["im"] == level, "case_id"].min())
+    rows = results[results["case_id"] == int(case_id)]
+    if rows.empty:
+        raise UserInputError(f"--case {case_id}: no such case in the results (case ids "
+                             f"{int(results['case_id'].min())}..{int(results['case_id'].max())})")
+    key = rows.iloc[0]
+    same = np.ones(len(results), bool)
+    for k in PAIR_KEYS:
+        same &= (results[k] == key[k]).to_numpy()
+    return results[same].sort_values("model").drop_duplicates("model")
+
+
+# ---------------------------------------------------------------------------------------------
+# data of the figures (computed before plotting)
+# ---------------------------------------------------------------------------------------------
+
+def fragility_panels(curveset, n_grid: int = 200) -> dict:
+    """{(im_name, speed, limit_state): [curve dicts for plot_fragility]} from a fitted CurveSet."""
+    panels: dict = {}
+    for (im_name, speed, ls, model), est in curveset.fits.items():
+        s = est.stripes_
+        im_max = float(s["im"].max()) if len(s) else 1.0
+        if est.identifiable_:
+            im_max = max(im_max, 1.5 * est.theta_)
+        grid = np.linspace(max(im_max, 1e-3) / n_grid, 1.1 * im_max, n_grid)
+        lo, hi = est.band(grid)
+        panels.setdefault((im_name, speed, ls), []).append({
+            "model": model, "im": grid, "p": est.predict_proba(grid), "lo": lo, "hi": hi,
+            "stripe_im": s["im"].to_numpy(float),
+            "stripe_frac": np.divide(s["k"], s["n"], out=np.full(len(s), np.nan), where=s["n"].to_numpy() > 0),
+            "identifiable": bool(est.identifiable_), "reason": est.reason_, "theta": est.theta_, "beta": est.beta_,
+            "ci_level": est.ci_level})
+    return panels
+
+
+def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
+    """{column: {"Δab": per-case relative differences (R_a - R_b) / R_b}} (seed §4.2) over paired cases."""
+    from fragility.compare import paired
+
+    models = set(int(m) for m in results["model"].unique())
+    out = {}
+    for col in columns:
+        out[col] = {}
+        for a, b in pairs:
+            if a not in models or b not in models:
+                continue
+            both = paired(results, a, b, [col])
+            ra, rb = both[f"{col}_a"].to_numpy(float), both[f"{col}_b"].to_numpy(float)
+            keep = np.isfinite(ra) & np.isfinite(rb) & (rb != 0)
+            out[col][f"Δ{a}{b}"] = (ra[keep] - rb[keep]) / rb[keep]
+    return out
+
+
+def maxima_table(results: pd.DataFrame, limits) -> pd.DataFrame:
+    """Seed Table 3 style: the largest of each index per model (non-diverged cases) beside its limit."""
+    ok = results[~results["diverged"].astype(bool)]
+    models = sorted(int(m) for m in results["model"].unique())
+    rows = []
+    for col, label, unit, ls in INDICES:
+        lim = limits.get(ls)
+        limit = lim.limit if lim is not None and lim.limit is not None else float("nan")
+        row = {"index": label, "unit": unit, "limit": limit}
+        for m in models:
+            v = ok.loc[ok["model"] == m, col]
+            row[f"Model {m}"] = float(v.max()) if len(v) else float("nan")
+        values = [row[f"Model {m}"] for m in models]
+        row["exceeded by"] = ",".join(str(m) for m, v in zip(models, values) if v > limit) or "none"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def wheel_force_tables(results: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """Largest Fy and Fz (kN) per wheel (wheelset and side) per model over the non-diverged cases."""
+    from fragility.results_schema import WHEELS
+
+    ok = results[~results["diverged"].astype(bool)]
+    models = sorted(int(m) for m in results["model"].unique())
+    out = {}
+    for q in ("fy", "fz"):
+        data = {m: [float(ok.loc[ok["model"] == m, f"max_{q}_kN_{w}"].max()) for w in WHEELS] for m in models}
+        out[q] = pd.DataFrame(data, index=[WHEEL_LABELS[w] for w in WHEELS])
+    return out
+
+
+def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: pd.DataFrame):
+    """Re-run the group's cases with time histories; returns (settings, {model: history DataFrame})."""
+    from fragility.records.io import load_record
+    from fragility.simulation import run_cases
+
+    specs = record_specs(results_dir, results)
+    record = specs.get(str(group["record"].iloc[0]), str(group["record"].iloc[0]))
+    load_record(record)  # a store whose records cannot be found: UserInputError, reported as a note
+    cases = group[["case_id", "model", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s"]].assign(
+        record=record)
+    settings = simulation_settings(manifest)
+    n_steps = float(group["duration_s"].max()) / settings.dt_s
+    decimation = 10 if n_steps >= 4000 else 1
+    sim = run_cases(cases, settings, history_case_ids=list(cases["case_id"]), history_decimation=decimation)
+    hist = {int(m): sim.histories[int(cid)] for m, cid in zip(cases["model"], cases["case_id"])}
+    return settings, hist
+
+
+def contact_snapshots(settings, histories: dict) -> list[dict]:
+    """Contact state of the leading wheelset at each model's instant of peak |Fy| on wheel 1 left.
+
+    The recorded pose (wheelset and rails) is put into a state row and the static contact
+    solution redone (kernels.contact.solve_static); profiles are placed as the kernels place them.
+    """
+    from kernels import contact, contact_numpy
+    from kernels.contact_tables import C, S, zero_states
+    from fragility.simulation import _model_setup
+
+    tables = _model_setup(settings)["tables"]
+    models = sorted(histories)
+    states = zero_states(len(models))
+    instants = []
+    for i, m in enumerate(models):
+        h = histories[m]
+        k = int(np.nanargmax(np.abs(h["fy_w1l"].to_numpy(float))))
+        instants.append((float(h["t"].iloc[k]), float(h["fy_w1l"].iloc[k])))
+        for name in ("y", "z", "roll", "yaw", "rail_l_dy", "rail_l_dz", "rail_l_dgamma", "rail_r_dy", "rail_r_dz",
+                     "rail_r_dgamma"):
+            states[i, S[name]] = float(h[f"ws1_{name}"].iloc[k])
+    sol = contact.solve_static(tables, states, np.asarray(models, np.int32))
+    asm = tables.assembly
+    xr, zr = tables.rail.x_mm * 1e-3, tables.rail.h_mm * 1e-3
+    snaps = []
+    for i, m in enumerate(models):
+        for side in (0, 1):
+            sigma = 1.0 if side == 0 else -1.0
+            k = "l" if side == 0 else "r"
+            g = asm.cant_rad + states[i, S[f"rail_{k}_dgamma"]]
+            rail_y = states[i, S[f"rail_{k}_dy"]] + sigma * (tables.rail_y0 + xr * math.cos(g) - zr * math.sin(g))
+            rail_z = states[i, S[f"rail_{k}_dz"]] + tables.rail_z0 + xr * math.sin(g) + zr * math.cos(g)
+            _, d, r, t = contact_numpy._wheel_samples(tables, side)
+            wy, wz, _, _ = contact_numpy._trace(states[i], tables, d, r, t)
+            patches = []
+            for j in range(int(sol["counts"][i, side])):
+                c = sol["contacts"][i, side, j]
+                patches.append({"y": 1e3 * c[C["pos_y"]], "z": 1e3 * c[C["pos_z"]],
+                                "half_width": 1e3 * c[C["semi_axis_lateral"]], "angle": float(c[C["contact_angle"]]),
+                                "force_kN": 1e-3 * c[C["normal_force"]], "zone": int(c[C["zone"]])})
+            centre = 1e3 * sigma * tables.rail_y0
+            snaps.append({"model": m, "side": side, "sigma": sigma, "t": instants[i][0], "fy_kN": instants[i][1] / 1e3,
+                          "rail_y": 1e3 * rail_y, "rail_z": 1e3 * rail_z, "wheel_y": 1e3 * wy, "wheel_z": 1e3 * wz,
+                          "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0)})
+    return snaps
+
+
+# ---------------------------------------------------------------------------------------------
+# the sections
+# ---------------------------------------------------------------------------------------------
+
+class _Writer:
+    """Writes figures and tables into the temporary report folder and records them as items."""
+
+    def __init__(self, root: Path, formats, report: Report):
+        self.root, self.formats, self.report = root, tuple(formats), report
+
+    def figure(self, fig, name: str, section: str, caption: str) -> None:
+        from fragility.report_plots import save_figure
+
+        paths = save_figure(fig, self.root / name, self.formats)
+        self.report.items.append(Item(section, "figure", name, caption, [p.name for p in paths]))
+
+    def table(self, df: pd.DataFrame, name: str, section: str, caption: str, sections: dict | None = None) -> None:
+        from fragility.report_html import table_html
+        from fragility.tables import render, render_sections
+
+        files = []
+        if sections is None:
+            for fmt, ext in (("md", "md"), ("csv", "csv"), ("latex", "tex")):
+                (self.root / f"{name}.{ext}").write_text(render(df, fmt, caption=caption if fmt == "latex" else None),
+                                                         encoding="utf-8")
+                files.append(f"{name}.{ext}")
+        else:
+            for fmt, ext in (("md", "md"), ("latex", "tex")):
+                (self.root / f"{name}.{ext}").write_text(render_sections(sections, fmt), encoding="utf-8")
+                files.append(f"{name}.{ext}")
+            for key, sub in sections.items():
+                (self.root / f"{name}_{key}.csv").write_text(render(sub, "csv"), encoding="utf-8")
+                files.append(f"{name}_{key}.csv")
+        self.report.items.append(Item(section, "table", name, caption, files, html=table_html(df)))
+
+
+def _fragility_section(w: _Writer, curveset, limits) -> None:
+    from fragility.report_plots import new_figure, plot_fragility
+
+    panels = fragility_panels(curveset)
+    speeds = sorted({key[1] for key in panels})
+    im_names = sorted({key[0] for key in panels})
+    for (im_name, speed, ls), curves in panels.items():
+        lim = limits[ls]
+        what = lim.description or ls
+        limit_text = f"{lim.column} > {lim.limit:g} {lim.unit}".strip() if lim.limit is not None else \
+            "any of " + ", ".join(lim.members)
+        fig, axes = new_figure("fragility")
+        plot_fragility(axes[0, 0], curves, IM_LABELS.get(im_name, f"{im_name} (g)"),
+                       title=f"{ls}: {limit_text}  ({speed:g} km/h)")
+        suffix = (f"_{im_name}" if len(im_names) > 1 else "") + (f"_{speed:g}kmh" if len(speeds) > 1 else "")
+        bad = [c["model"] for c in curves if not c["identifiable"]]
+        note = f" Not identifiable: Model(s) {', '.join(map(str, bad))}." if bad else ""
+        w.figure(fig, f"fragility_{ls}{suffix}", "Fragility curves",
+                 f"Fragility curves of limit state {ls} ({what}; {limit_text}) at {speed:g} km/h, Models 1–4: "
+                 f"lognormal fits with {100 * curves[0]['ci_level']:.0f} % bootstrap bands (resampling records and "
+                 f"irregularity samples) and the fraction of cases exceeding at each stripe.{note}")
+    table = curveset.table[["model", "limit_state", "speed_kmh", "im_name", "theta", "beta", "theta_boot_lo",
+                            "theta_boot_hi", "n_cases", "n_exceed", "identifiable", "reason"]]
+    w.table(table, "fragility_table", "Fragility curves",
+            "Fragility parameters per model and limit state: median θ (g), dispersion β, bootstrap interval of θ.")
+
+
+def _comparison_section(w: _Writer, results, curveset, limits) -> None:
+    from fragility.compare import DEFAULT_PAIRS, decision_disagreement, median_differences, relative_differences
+    from fragility.report_plots import new_figure, plot_delta_box
+
+    if results["model"].nunique() < 2:
+        w.report.notes.append("Models comparison skipped: the results hold a single contact model")
+        return
+    columns = [c for c, *_ in INDICES]
+    rel = relative_differences(results, DEFAULT_PAIRS)
+    tables = {"relative_differences": rel,
+              "disagreement": decision_disagreement(results, DEFAULT_PAIRS, limits=limits),
+              "median_differences": median_differences(curveset, DEFAULT_PAIRS)}
+    overview = rel[rel["index"].isin(columns)][["delta", "index", "n_pairs", "median", "q25", "q75", "min", "max",
+                                                "wilcoxon_p"]]
+    w.table(overview, "comparison", "Models 1–4 comparison",
+            "Relative differences Δab = (Ra − Rb)/Rb of the maxima for Δ12, Δ23, Δ34 (median, quartiles, range, "
+            "paired Wilcoxon p). The files hold every index, the per-stripe decision disagreement (exact McNemar) "
+            "and the paired-bootstrap differences of the fragility medians.", sections=tables)
+    deltas = delta_samples(results, DEFAULT_PAIRS, columns)
+    fig, axes = new_figure("deltas", 2, 2)
+    for ax, (col, label, unit, _) in zip(axes.ravel(), INDICES):
+        plot_delta_box(ax, deltas[col], f"{label} ({col})")
+    w.figure(fig, "model_differences", "Models 1–4 comparison",
+             "Distributions of the relative differences Δ12, Δ23, Δ34 (%) of the case maxima per index, over "
+             "paired cases (same record, scale, irregularity sample and speed).")
+
+
+def _maxima_section(w: _Writer, results, limits) -> None:
+    from fragility.report_plots import new_figure, plot_grouped_bars
+
+    w.table(maxima_table(results, limits), "max_indices", "Maximum indices",
+            "Largest safety indices per model over all non-diverged cases against their limits (seed Table 3 style).")
+    forces = wheel_force_tables(results)
+    fig, axes = new_figure("wheel_forces", 2, 1)
+    plot_grouped_bars(axes[0, 0], forces["fy"], "max lateral force Fy (kN)", "lateral wheel-rail force")
+    plot_grouped_bars(axes[1, 0], forces["fz"], "max vertical force Fz (kN)", "vertical wheel-rail force")
+    axes[1, 0].set_xlabel("wheelset and side (WS1 leading; L/R in the running direction)")
+    w.figure(fig, "wheel_forces", "Maximum indices",
+             "Largest lateral and vertical wheel-rail forces per wheelset and side per model over all non-diverged "
+             "cases (seed Fig. 18 style).")
+
+
+def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
+    from fragility.report_plots import new_figure, plot_contact_snapshot, plot_histories
+
+    group = representative_group(results, case_id)
+    key = group.iloc[0]
+    w.report.case_id = int(group["case_id"].iloc[0]) if case_id is None else int(case_id)
+    try:
+        settings, hist = rerun_case(results_dir, results, manifest, group)
+    except UserInputError as exc:
+        w.report.notes.append(f"case figures skipped: the case could not be re-run ({exc})")
+        return
+    what = (f"record {key['record']} scaled to {key['im_name']} = {key['im']:g} g, irregularity sample "
+            f"{key['irregularity_sample']} (seed {key['irregularity_seed']}), {key['speed_kmh']:g} km/h, "
+            f"{key['duration_s']:g} s; case ids {', '.join(str(c) for c in group['case_id'])} (Models "
+            f"{', '.join(str(m) for m in group['model'])}), re-run with time histories")
+    sec = "Representative case"
+
+    def series(channel, scale):
+        return {m: (h["t"].to_numpy(float), scale * h[channel].to_numpy(float)) for m, h in hist.items()}
+
+    fig, axes = new_figure("case_forces", 2, 1, sharex=True)
+    plot_histories(axes[0, 0], series("fy_w1l", 1e-3), "lateral force Fy (kN)", "wheel 1 left: lateral force")
+    plot_histories(axes[1, 0], series("fz_w1l", 1e-3), "vertical force Fz (kN)", "wheel 1 left: vertical force")
+    w.figure(fig, "case_forces", sec, f"Wheel-rail forces of wheel 1 left, Models 1–4 (seed Figs. 13–14 style): {what}.")
+
+    fig, axes = new_figure("case_contact", 2, 2, sharex=True)
+    for i_zone, zone in enumerate(("tread (zone 1)", "flange (zone 2)")):
+        z = i_zone + 1
+        plot_histories(axes[0, i_zone], series(f"delta_z{z}_w1l", 1e3), "normal compression δ (mm)",
+                       f"wheel 1 left, {zone}: δ")
+        plot_histories(axes[1, i_zone], series(f"k_z{z}_w1l", 1e-9), "contact stiffness K (GN/m^1.5)",
+                       f"wheel 1 left, {zone}: K")
+    w.figure(fig, "case_contact", sec,
+             f"Normal compression δ and normal contact stiffness K per contact zone, wheel 1 left (seed Fig. 16–17 "
+             f"style; zero where the zone has no contact): {what}.")
+
+    fig, axes = new_figure("case_lift", 1, 2, sharey=True)
+    plot_histories(axes[0, 0], series("lift_w1l", 1e3), "wheel lift (mm)", "wheel 1 left")
+    plot_histories(axes[0, 1], series("lift_w1r", 1e3), "wheel lift (mm)", "wheel 1 right")
+    w.figure(fig, "case_lift", sec, f"Wheel lift relative to the rail, leading wheelset: {what}.")
+
+    snaps = contact_snapshots(settings, hist)
+    models = sorted(hist)
+    fig, axes = new_figure("case_snapshot", 2, len(models))
+    for snap in snaps:
+        ax = axes[snap["side"], models.index(snap["model"])]
+        side = "left" if snap["side"] == 0 else "right"
+        plot_contact_snapshot(ax, snap, f"Model {snap['model']}, {side} wheel\nt = {snap['t']:.3f} s, "
+                                        f"Fy(w1l) = {snap['fy_kN']:.2f} kN", legend=ax is axes[snap["side"], 0])
+    w.figure(fig, "case_contact_snapshot", sec,
+             f"Contact state of the leading wheelset at each model's instant of peak lateral force on wheel 1 left "
+             f"(seed Fig. 15 style): wheel and rail profiles in the track frame and the contact patches (width 2b, "
+             f"normal force); {what}.")
+
+
+def _inputs_section(w: _Writer, results_dir, results, manifest) -> None:
+    from fragility.irregularity import sample_irregularity
+    from fragility.records.io import load_record
+    from fragility.records.spectra import calc_response_spectrum
+    from fragility.report_plots import new_figure, plot_lines
+
+    G = 9.80665
+    specs = record_specs(results_dir, results)
+    recs = []
+    for name, spec in specs.items():
+        try:
+            recs.append(load_record(spec))
+        except UserInputError as exc:
+            w.report.notes.append(f"record {name} not drawn: {exc}")
+    if recs:
+        periods = np.concatenate([[0.0], np.geomspace(0.02, 5.0, 80)])
+        acc_lines, sa_lines = [], []
+        for rec in recs:
+            t = np.arange(rec.npts) * rec.dt_s
+            acc_lines.append({"x": t, "y": np.asarray(rec.acc_mps2) / G, "label": rec.name})
+            sp = calc_response_spectrum(rec.acc_mps2, rec.dt_s, periods[1:])
+            sa_lines.append({"x": sp.periods_s, "y": sp.psa_mps2 / G, "label": f"{rec.name} (5 % damping)"})
+        fig, axes = new_figure("records", 1, 2)
+        plot_lines(axes[0, 0], acc_lines, "time (s)", "ground acceleration (g)", "records as shipped (unscaled)")
+        plot_lines(axes[0, 1], sa_lines, "period (s)", "pseudo-spectral acceleration PSA (g)",
+                   "elastic response spectrum", logx=True)
+        w.figure(fig, "records", "Inputs",
+                 "Ground-motion records of the campaign (seed Fig. 11 style): unscaled acceleration histories and "
+                 "5 %-damped response spectra; each case scales its record to its stripe's intensity.")
+    seeds = (results.drop_duplicates("irregularity_seed").sort_values("irregularity_sample")
+             [["irregularity_sample", "irregularity_seed"]].head(3))
+    seeds = seeds[seeds["irregularity_seed"] >= 0]
+    if len(seeds):
+        spectrum = simulation_settings(manifest).irregularity_spectrum
+        run_length = float((results["speed_kmh"] / 3.6 * results["duration_s"]).max())
+        length = max(100.0, min(run_length + 30.0, 500.0))
+        comps = (("vertical_profile_m", 1e3, "vertical profile (mm)"), ("alignment_m", 1e3, "alignment (mm)"),
+                 ("cross_level_rad", 1e3, "cross level (mrad)"), ("gauge_m", 1e3, "gauge deviation (mm)"))
+        lines = {c: [] for c, *_ in comps}
+        for i_s, seed in zip(seeds["irregularity_sample"], seeds["irregularity_seed"]):
+            s = sample_irregularity(int(seed), length, spectrum=spectrum)
+            for c, scale, _ in comps:
+                lines[c].append({"x": s.s_m, "y": scale * getattr(s, c), "label": f"sample {i_s} (seed {seed})"})
+        fig, axes = new_figure("irregularity", 2, 2, sharex=True)
+        for ax, (c, _, label) in zip(axes.ravel(), comps):
+            plot_lines(ax, lines[c], "distance along the track (m)", label)
+        w.figure(fig, "irregularity", "Inputs",
+                 f"Track irregularity samples ({spectrum} spectrum, wavelengths 1–120 m) over the first "
+                 f"{length:g} m (seed Fig. 12 style).")
+
+
+# ---------------------------------------------------------------------------------------------
+# the report
+# ---------------------------------------------------------------------------------------------
+
+def default_out(results_dir) -> Path:
+    return Path("reports") / Path(results_dir).resolve().name
+
+
+def parse_formats(text) -> tuple[str, ...]:
+    items = [f.strip().lower() for f in (text.split(",") if isinstance(text, str) else text) if f.strip()]
+    bad = [f for f in items if f not in FORMATS]
+    if not items or bad:
+        raise UserInputError(f"--formats {text!r}: choose among {', '.join(FORMATS)} (comma-separated, e.g. png,pdf)")
+    if "png" not in items:
+        items.insert(0, "png")  # index.html shows the PNGs
+    return tuple(dict.fromkeys(items))
+
+
+def _check_out(out: Path) -> None:
+    if out.exists():
+        if not out.is_dir():
+            raise UserInputError(f"--out {out}: exists and is not a directory")
+        if any(out.iterdir()) and not (out / "index.html").is_file():
+            raise UserInputError(f"--out {out}: the directory is not empty and is not a report; choose another --out")
+
+
+def _move_into_place(tmp: Path, out: Path) -> None:
+    old = None
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        os.replace(out, old)
+    os.replace(tmp, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def build_report(results_dir, out=None, formats=("png",), case_id: int | None = None, cases: bool = True,
+                 n_bootstrap: int = 200, random_state: int = 0) -> Report:
+    """Write the report of the results store ``results_dir`` into ``out`` (default reports/<name>).
+
+    ``cases=False`` leaves out the representative-case figures (no simulation). Parts that need
+    what a store may lack (a record file, a simulatable case) are skipped with a note in
+    ``Report.notes`` and in ``index.html``. UserInputError for a missing or malformed store.
+    """
+    from fragility.curves import fit_curves
+    from fragility.report_html import write_index
+    from fragility.results_schema import read_manifest, read_results_dir
+
+    results_dir = Path(results_dir)
+    results = read_results_dir(results_dir)
+    manifest = read_manifest(results_dir)
+    formats = parse_formats(formats)
+    if n_bootstrap < 0:
+        raise UserInputError("--bootstrap must be >= 0")
+    if case_id is not None and not (results["case_id"] == int(case_id)).any():
+        representative_group(results, case_id)  # raises the one-line error
+    out = Path(out) if out is not None else default_out(results_dir)
+    _check_out(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    report = Report(out=out, manifest=manifest)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    try:
+        w = _Writer(tmp, formats, report)
+        limits = limits_from_manifest(manifest)
+        curveset = fit_curves(results, limits=limits, n_bootstrap=n_bootstrap, random_state=random_state)
+        _fragility_section(w, curveset, limits)
+        _comparison_section(w, results, curveset, limits)
+        _maxima_section(w, results, limits)
+        if cases:
+            _case_section(w, results_dir, results, manifest, case_id)
+        else:
+            report.notes.append("case figures skipped: not requested (--no-case, or a store made by a stand-in "
+                                "simulator)")
+        _inputs_section(w, results_dir, results, manifest)
+        n_exc = curveset.exceedance.n_excluded
+        if n_exc:
+            report.notes.append("diverged cases excluded: " + ", ".join(f"Model {m}: {n}" for m, n in sorted(n_exc.items())))
+        report.items.append(Item("Files", "data", "report.json", "the files and notes of this report (JSON)",
+                                 ["report.json"]))
+        (tmp / "report.json").write_text(json.dumps(_jsonable(report.summary()), indent=2), encoding="utf-8")
+        write_index(tmp / "index.html", report, results_dir, results)
+        _move_into_place(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return report
+
+
+def _jsonable(obj):
+    from fragility.jsonout import to_jsonable
+
+    return to_jsonable(obj)
+
+
+def after_run(out, as_json: bool) -> dict:
+    """The report at the end of ``fragility run``: extra JSON keys; one-line note when it fails."""
+    from fragility.runner import SIMULATOR_ENV
+
+    # a store made by a stand-in simulator (tests, benchmarks) is not re-run by the real one
+    stand_in = bool(os.environ.get(SIMULATOR_ENV))
+    try:
+        report = build_report(out, cases=not stand_in)
+    except Exception as exc:  # a convenience at the end of a finished run: never fail the run over it
+        msg = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        if not as_json:
+            print(f"report: not written ({msg})")
+        return {"report_error": msg}
+    if not as_json:
+        print(f"report: {report.out / 'index.html'}  ({len(report.files)} files)")
+        for note in report.notes:
+            print(f"report note: {note}")
+    return {"report": {"out": str(report.out), "files": report.files, "notes": report.notes}}
