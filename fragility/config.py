@@ -76,7 +76,7 @@ class VehicleConfig:
 @dataclass(frozen=True)
 class TrackConfig:
     preset: str = "crts2"
-    irregularity_spectrum: str = "german_low"
+    irregularity_spectrum: str = "chinese_ballastless"
     #: number of irregularity samples (realizations) per record, level and speed
     realizations: int = 1
 
@@ -261,7 +261,7 @@ _TOP_FIELDS = {
     "limits": _Field("table", {}),
 }
 _VEHICLE_FIELDS = {"preset": _Field("str", "crh2"), "speeds_kmh": _Field("floats", [300.0])}
-_TRACK_FIELDS = {"preset": _Field("str", "crts2"), "irregularity_spectrum": _Field("str", "german_low"),
+_TRACK_FIELDS = {"preset": _Field("str", "crts2"), "irregularity_spectrum": _Field("str", "chinese_ballastless"),
                  "realizations": _Field("int", 1)}
 _GROUND_MOTION_FIELDS = {"records": _Field("strs", []), "files": _Field("files", []),
                          "synthetic": _Field("tables", [])}

@@ -26,7 +26,10 @@ class SimulationSettings:
     dt_s: float = 1e-4
     arch: str = "cpu"
     threads: int | None = None
-    irregularity_spectrum: str = "german_low"
+    #: TB/T 3352-2014 is the spectrum of Chinese ballastless high-speed track (CRTS II); the German
+    #: low-interference spectrum (1.86 mm alignment RMS against 0.67 mm) makes this car run
+    #: flange to flange at 300 km/h even without ground motion
+    irregularity_spectrum: str = "chinese_ballastless"
     vehicle: str = "crh2"
     track: str = "crts2"
     #: wheel profile sampling of the contact search (mm); 0.5 mm with the parabolic refinement
@@ -88,6 +91,10 @@ def _records(cases: pd.DataFrame, dt_s: float):
     return arrays, np.array(index, int)
 
 
+#: wavelength band (m) sampled for each spectrum: the band of its definition (physics_facts.md §5)
+IRREGULARITY_BANDS_M = {"german_low": (1.0, 120.0), "german_high": (1.0, 120.0), "chinese_ballastless": (2.0, 200.0)}
+
+
 def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_length_m: float):
     from fragility.irregularity import irregularity_arrays, sample_irregularity
 
@@ -100,7 +107,9 @@ def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_lengt
             n = int(math.ceil(length / step)) + 2
             arrays.append(np.zeros((4, n)))
         else:
-            s = sample_irregularity(int(seed), length, spectrum=settings.irregularity_spectrum, step_m=step)
+            lo, hi = IRREGULARITY_BANDS_M.get(settings.irregularity_spectrum, (1.0, 120.0))
+            s = sample_irregularity(int(seed), length, spectrum=settings.irregularity_spectrum, step_m=step,
+                                    wavelength_min_m=lo, wavelength_max_m=hi)
             arrays.append(irregularity_arrays(s))
     n = max(a.shape[1] for a in arrays)
     out = np.zeros((len(arrays), 4, n))

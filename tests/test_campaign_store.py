@@ -222,7 +222,7 @@ def test_simulator_gets_resolved_records_and_settings(tmp_path):
     assert seen["records"] <= {"elcentro_1940_ns", str(synthetic.resolve())}
     s = seen["settings"]
     assert (s.dt_s, s.threads, s.arch, s.irregularity_spectrum, s.vehicle, s.track) == (
-        1e-4, 3, "cpu", "german_low", "crh2", "crts2")
+        1e-4, 3, "cpu", "chinese_ballastless", "crh2", "crts2")
     from fragility.records.io import load_record
 
     assert load_record(str(synthetic)).npts == 201

@@ -13,8 +13,8 @@ def add_arguments(p) -> None:
     p.add_argument("--speed-kmh", type=float, default=300.0)
     p.add_argument("--duration-s", type=float, default=2.0)
     p.add_argument("--seed", type=int, default=0, help="seed of the track irregularity sample")
-    p.add_argument("--spectrum", default="german_low", help="irregularity spectrum (german_low, german_high, "
-                                                            "chinese_ballastless)")
+    p.add_argument("--spectrum", default="chinese_ballastless",
+                   help="irregularity spectrum: chinese_ballastless (TB/T 3352-2014, default), german_low, german_high")
     p.add_argument("--dt-s", type=float, default=1e-4, help="time step, s")
     p.add_argument("--decimation", type=int, default=10, help="keep every n-th step in the time histories")
     p.add_argument("--out", default="results/simulate", help="directory for timeseries.parquet")
