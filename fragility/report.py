@@ -176,7 +176,7 @@ def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
     """{column: {"Δab": per-case relative differences (R_a - R_b) / R_b}} (seed §4.2) over paired cases."""
     from fragility.compare import paired
 
-    models = set(int(m) for m in results["model"].unique())
+    models = {int(m) for m in results["model"].unique()}
     out = {}
     for col in columns:
         out[col] = {}
@@ -245,9 +245,9 @@ def contact_snapshots(settings, histories: dict) -> list[dict]:
     The recorded pose (wheelset and rails) is put into a state row and the static contact
     solution redone (kernels.contact.solve_static); profiles are placed as the kernels place them.
     """
+    from fragility.simulation import _model_setup
     from kernels import contact, contact_numpy
     from kernels.contact_tables import C, S, zero_states
-    from fragility.simulation import _model_setup
 
     tables = _model_setup(settings)["tables"]
     models = sorted(histories)
@@ -331,7 +331,7 @@ def _fragility_section(w: _Writer, curveset, limits) -> None:
     for (im_name, speed, ls), curves in panels.items():
         lim = limits[ls]
         what = lim.description or ls
-        limit_text = f"{lim.column} > {lim.limit:g} {lim.unit}".strip() if lim.limit is not None else \
+        limit_text = f"{lim.column} > {lim.limit:g} {'' if lim.unit == '-' else lim.unit}".strip() if lim.limit is not None else \
             "any of " + ", ".join(lim.members)
         fig, axes = new_figure("fragility")
         plot_fragility(axes[0, 0], curves, IM_LABELS.get(im_name, f"{im_name} (g)"),
@@ -350,7 +350,12 @@ def _fragility_section(w: _Writer, curveset, limits) -> None:
 
 
 def _comparison_section(w: _Writer, results, curveset, limits) -> None:
-    from fragility.compare import DEFAULT_PAIRS, decision_disagreement, median_differences, relative_differences
+    from fragility.compare import (
+        DEFAULT_PAIRS,
+        decision_disagreement,
+        median_differences,
+        relative_differences,
+    )
     from fragility.report_plots import new_figure, plot_delta_box
 
     if results["model"].nunique() < 2:
@@ -470,6 +475,9 @@ def _inputs_section(w: _Writer, results_dir, results, manifest) -> None:
             sa_lines.append({"x": sp.periods_s, "y": sp.psa_mps2 / G, "label": f"{rec.name} (5 % damping)"})
         fig, axes = new_figure("records", 1, 2)
         plot_lines(axes[0, 0], acc_lines, "time (s)", "ground acceleration (g)", "records as shipped (unscaled)")
+        window = float(results["duration_s"].max())
+        axes[0, 0].axvspan(0.0, window, color="0.5", alpha=0.15, label=f"simulated window (0–{window:g} s)")
+        axes[0, 0].legend(fontsize=8)
         plot_lines(axes[0, 1], sa_lines, "period (s)", "pseudo-spectral acceleration PSA (g)",
                    "elastic response spectrum", logx=True)
         w.figure(fig, "records", "Inputs",
@@ -599,7 +607,7 @@ def after_run(out, as_json: bool) -> dict:
     stand_in = bool(os.environ.get(SIMULATOR_ENV))
     try:
         report = build_report(out, cases=not stand_in)
-    except Exception as exc:  # a convenience at the end of a finished run: never fail the run over it
+    except Exception as exc:  # noqa: BLE001 - a convenience at the end of a finished run: never fail the run over it
         msg = f"{type(exc).__name__}: {exc}".splitlines()[0]
         if not as_json:
             print(f"report: not written ({msg})")

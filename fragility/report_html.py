@@ -56,8 +56,8 @@ def _metadata(manifest: dict, results_dir, results: pd.DataFrame) -> str:
         ("cases", f"{len(results)} ({int(results['derailed'].sum())} derailed, {int(results['diverged'].sum())} diverged)"),
         ("models", ", ".join(str(m) for m in sorted(results["model"].unique()))),
         ("records", ", ".join(sorted(str(r) for r in results["record"].unique()))),
-        ("intensity levels", f"{', '.join(f'{v:g}' for v in sorted(results['im'].unique()))} "
-                             f"({', '.join(sorted(results['im_name'].unique()))})"),
+        ("intensity levels", (f"{', '.join(f'{v:g}' for v in sorted(results['im'].unique()))} "
+                              f"({', '.join(sorted(results['im_name'].unique()))})")),
         ("speeds", ", ".join(f"{v:g} km/h" for v in sorted(results["speed_kmh"].unique()))),
         ("duration", ", ".join(f"{v:g} s" for v in sorted(results["duration_s"].unique()))),
         ("time step", f"{camp['dt_s']:g} s" if camp.get("dt_s") else ""),
@@ -78,8 +78,8 @@ def write_index(path: Path, report, results_dir, results: pd.DataFrame) -> Path:
     title = f"Fragility report: {manifest.get('campaign_name', Path(results_dir).name)}"
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
              f"<style>{_CSS}</style></head><body>", f"<h1>{html.escape(title)}</h1>",
-             f"<p class='caption'>written {_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')} by "
-             f"<code>fragility report</code></p>", "<h2>Campaign</h2>", _metadata(manifest, results_dir, results)]
+             (f"<p class='caption'>written {_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')} by "
+              f"<code>fragility report</code></p>"), "<h2>Campaign</h2>", _metadata(manifest, results_dir, results)]
     if report.notes:
         parts.append("<div class='notes'><b>Notes</b><ul>"
                      + "".join(f"<li>{html.escape(n)}</li>" for n in report.notes) + "</ul></div>")

@@ -56,7 +56,7 @@ def new_figure(kind: str, nrows: int = 1, ncols: int = 1, **subplot_kw):
 def pixel_size(kind: str) -> tuple[int, int]:
     """(height, width) in pixels of a saved figure of ``kind`` (what ``imread(...).shape[:2]`` gives)."""
     w, h = FIGURE_SIZES[kind]
-    return int(round(h * DPI)), int(round(w * DPI))
+    return round(h * DPI), round(w * DPI)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -79,13 +79,16 @@ def plot_fragility(ax, curves: list[dict], im_label: str = "PGA (g)", title: str
             drawn += ax.plot(c["im"], c["p"], MODEL_STYLES.get(m, "-"), color=color, lw=2, label=label)
             lo, hi = np.asarray(c["lo"], float), np.asarray(c["hi"], float)
             if np.isfinite(lo).any():
-                drawn.append(ax.fill_between(c["im"], lo, hi, color=color, alpha=0.18, lw=0,
-                                             label=f"Model {m}: {100 * c['ci_level']:.0f} % bootstrap band"))
+                drawn.append(ax.fill_between(c["im"], lo, hi, color=color, alpha=0.15, lw=0))
         else:
             drawn += ax.plot([], [], MODEL_STYLES.get(m, "-"), color=color, lw=2,
                              label=f"Model {m}: not identifiable ({c['reason']})")
-        drawn += ax.plot(c["stripe_im"], c["stripe_frac"], "o", color=color, mfc="white" if not c["identifiable"] else color,
-                         ms=6, label=f"Model {m}: fraction exceeding per stripe")
+        drawn += ax.plot(c["stripe_im"], c["stripe_frac"], "o", color=color, ms=6,
+                         mfc="white" if not c["identifiable"] else color)
+    if curves:
+        level = 100 * curves[0]["ci_level"]
+        drawn.append(ax.text(0.99, 0.02, f"shaded: {level:.0f} % bootstrap band\ndots: fraction exceeding per stripe",
+                             transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.3"))
     if curves and not any(c["identifiable"] for c in curves):
         drawn.append(ax.text(0.5, 0.5, "not identifiable for any model", transform=ax.transAxes, ha="center",
                              va="center", color="0.4", fontsize=12))

@@ -78,7 +78,11 @@ def real_report(real_store):
 @pytest.fixture(scope="module")
 def synthetic_store(tmp_path_factory):
     """A synthetic store (records not loadable) in which Model 4 exceeds no limit at all."""
-    from fragility.results_schema import SYNTHETIC_LIMITS, synthetic_results, write_results_dir
+    from fragility.results_schema import (
+        SYNTHETIC_LIMITS,
+        synthetic_results,
+        write_results_dir,
+    )
 
     table = synthetic_results({1: 0.3, 2: 0.35, 3: 0.4, 4: 0.45}, {m: 0.4 for m in (1, 2, 3, 4)},
                               n_records=3, n_irregularity=2, seed=3)
@@ -204,7 +208,7 @@ def test_model_without_exceedance_is_marked_not_identifiable(synthetic_store, tm
 def test_fragility_plot_labels_a_missing_fit_not_identifiable():
     from fragility.report_plots import new_figure, plot_fragility
 
-    fig, axes = new_figure("fragility")
+    _fig, axes = new_figure("fragility")
     curves = [{"model": 2, "im": np.array([0.1, 0.2]), "p": np.array([np.nan, np.nan]), "lo": np.full(2, np.nan),
                "hi": np.full(2, np.nan), "stripe_im": np.array([0.1, 0.2]), "stripe_frac": np.zeros(2),
                "identifiable": False, "reason": "no case exceeds the limit state", "theta": np.nan, "beta": np.nan,
@@ -247,7 +251,7 @@ def test_after_run_skips_case_figures_for_a_stand_in_simulator(synthetic_store, 
 # ---------------------------------------------------------------------------------------------
 
 def _cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "fragility", "report", *map(str, args)], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "fragility", "report", *map(str, args)], capture_output=True, check=False,
                           text=True, cwd=cwd, env=dict(os.environ), timeout=120)
 
 
