@@ -42,15 +42,20 @@ def hermite_weights(xi: float, s: float):
     return (1 - 3 * xi**2 + 2 * xi**3, s * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, s * (xi**3 - xi**2))
 
 
-def rail_pose_at(u: np.ndarray, tp: np.ndarray, side: int, x_rel: float) -> tuple[float, float, float]:
-    """(v, w, phi) of a rail at distance x_rel from the rear window node, head = 0 (NumPy twin of
-    kernels.track.rail_motion without the free field)."""
+def _element(tp: np.ndarray, side: int, x_rel: float):
+    """Window element under x_rel (head = 0): its two rail DOF groups and shape-function weights."""
     n = int(tp[TP["n_nodes"]])
     s = tp[TP["fastener_spacing_m"]]
     j = min(max(int(np.floor(x_rel / s)), 0), n - 2)
     xi = x_rel / s - j
     a, b = rail_offset(n, side, j) - FF_END, rail_offset(n, side, j + 1) - FF_END
-    n1, n2, n3, n4 = hermite_weights(xi, s)
+    return a, b, hermite_weights(xi, s), xi
+
+
+def rail_pose_at(u: np.ndarray, tp: np.ndarray, side: int, x_rel: float) -> tuple[float, float, float]:
+    """(v, w, phi) of a rail at distance x_rel from the rear window node, head = 0 (NumPy twin of
+    kernels.track.rail_motion without the free field)."""
+    a, b, (n1, n2, n3, n4), xi = _element(tp, side, x_rel)
     w = n1 * u[a + RW] + n2 * u[a + RTW] + n3 * u[b + RW] + n4 * u[b + RTW]
     v = n1 * u[a + RV] + n2 * u[a + RTV] + n3 * u[b + RV] + n4 * u[b + RTV]
     phi = (1 - xi) * u[a + RPHI] + xi * u[b + RPHI]
@@ -58,20 +63,13 @@ def rail_pose_at(u: np.ndarray, tp: np.ndarray, side: int, x_rel: float) -> tupl
 
 
 def add_rail_load(f: np.ndarray, tp: np.ndarray, side: int, x_rel: float, fy: float, fz: float, mx: float):
-    n = int(tp[TP["n_nodes"]])
-    s = tp[TP["fastener_spacing_m"]]
-    j = min(max(int(np.floor(x_rel / s)), 0), n - 2)
-    xi = x_rel / s - j
-    a, b = rail_offset(n, side, j) - FF_END, rail_offset(n, side, j + 1) - FF_END
-    n1, n2, n3, n4 = hermite_weights(xi, s)
-    f[a + RW] += n1 * fz
-    f[a + RTW] += n2 * fz
-    f[b + RW] += n3 * fz
-    f[b + RTW] += n4 * fz
-    f[a + RV] += n1 * fy
-    f[a + RTV] += n2 * fy
-    f[b + RV] += n3 * fy
-    f[b + RTV] += n4 * fy
+    """Point load on a rail by the shape functions (NumPy twin of kernels.track.add_rail_load)."""
+    a, b, (n1, n2, n3, n4), xi = _element(tp, side, x_rel)
+    for dof_w, dof_t, force in ((RW, RTW, fz), (RV, RTV, fy)):
+        f[a + dof_w] += n1 * force
+        f[a + dof_t] += n2 * force
+        f[b + dof_w] += n3 * force
+        f[b + dof_t] += n4 * force
     f[a + RPHI] += (1 - xi) * mx
     f[b + RPHI] += xi * mx
 

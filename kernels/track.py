@@ -78,14 +78,21 @@ def locate(tp: ti.template(), x_rear, x):
 
 
 @ti.func
-def rail_motion(tp: ti.template(), X: ti.template(), V: ti.template(), i, side, head, x_rear, x):
-    """Rail displacement at position x: (w, v, phi) and rates, window plus free field."""
+def element_at(tp: ti.template(), side, head, x_rear, x):
+    """The window element under x: its two rail DOF groups, Hermite weights and local coordinate."""
     n = ti.cast(tp[TP["n_nodes"]], ti.i32)
-    s = tp[TP["fastener_spacing_m"]]
     j, xi = locate(tp, x_rear, x)
     a = rail_dof(n, side, node_of_slot(head, j, n))
     b = rail_dof(n, side, node_of_slot(head, j + 1, n))
     n1, n2, n3, n4 = hermite(xi)
+    return a, b, n1, n2, n3, n4, xi
+
+
+@ti.func
+def rail_motion(tp: ti.template(), X: ti.template(), V: ti.template(), i, side, head, x_rear, x):
+    """Rail displacement at position x: (w, v, phi) and rates, window plus free field."""
+    s = tp[TP["fastener_spacing_m"]]
+    a, b, n1, n2, n3, n4, xi = element_at(tp, side, head, x_rear, x)
     w = n1 * X[i, a + RW] + s * n2 * X[i, a + RTW] + n3 * X[i, b + RW] + s * n4 * X[i, b + RTW]
     v = n1 * X[i, a + RV] + s * n2 * X[i, a + RTV] + n3 * X[i, b + RV] + s * n4 * X[i, b + RTV]
     phi = (1.0 - xi) * X[i, a + RPHI] + xi * X[i, b + RPHI]
@@ -100,12 +107,8 @@ def rail_motion(tp: ti.template(), X: ti.template(), V: ti.template(), i, side, 
 @ti.func
 def add_rail_load(tp: ti.template(), F: ti.template(), i, side, head, x_rear, x, fy, fz, mx):
     """Point load (lateral fy, vertical fz, torsional mx) at x on a rail, by shape functions (Eq. 20)."""
-    n = ti.cast(tp[TP["n_nodes"]], ti.i32)
     s = tp[TP["fastener_spacing_m"]]
-    j, xi = locate(tp, x_rear, x)
-    a = rail_dof(n, side, node_of_slot(head, j, n))
-    b = rail_dof(n, side, node_of_slot(head, j + 1, n))
-    n1, n2, n3, n4 = hermite(xi)
+    a, b, n1, n2, n3, n4, xi = element_at(tp, side, head, x_rear, x)
     F[i, a + RW] += n1 * fz
     F[i, a + RTW] += s * n2 * fz
     F[i, b + RW] += n3 * fz
