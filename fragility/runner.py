@@ -57,7 +57,7 @@ class StandInSettings:
     dt_s: float = 1e-4
     arch: str = "cpu"
     threads: int | None = None
-    irregularity_spectrum: str = "german_low"
+    irregularity_spectrum: str = "chinese_ballastless"
     vehicle: str = "crh2"
     track: str = "crts2"
 
