@@ -314,26 +314,32 @@ def _advance(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(d
     for j in range(n_cases * pad):
         if j % pad == 0:
             i = j // pad
+            # a case that has not started first evaluates its forces at t = 0 (pass s = 0, no step).
+            # evaluate() has one call site: the kernel's front end (Taichi's Python AST pass, run on
+            # every start, cache or not) then builds the large contact code once, not twice
+            init = 0
             if case_i[i, CI["step"]] == 0 and case_i[i, CI["status"]] == STATUS_RUNNING:
-                evaluate(tf, tin, vp, tp, sim, inv_mass, X, V, F, case_i, case_f, rec, irr, cout, ctot, peaks,
-                         hist, i, 0.0)
-            for _s in range(n_steps):
+                init = 1
+            for s in range(n_steps + init):
                 if case_i[i, CI["status"]] == STATUS_RUNNING:
-                    step = case_i[i, CI["step"]]
-                    first = step == 0
-                    for d in range(n_dof):
-                        zhai_update(X, V, Ap, i, d, F[i, d] * inv_mass[d], dt, first)
-                        F[i, d] = 0.0
-                    step += 1
-                    case_i[i, CI["step"]] = step
-                    t = step * dt
-                    case_f[i, CF["x_car"]] = case_f[i, CF["x_car"]] + case_f[i, CF["speed_mps"]] * dt
+                    t = 0.0
+                    if s >= init:
+                        step = case_i[i, CI["step"]]
+                        first = step == 0
+                        for d in range(n_dof):
+                            zhai_update(X, V, Ap, i, d, F[i, d] * inv_mass[d], dt, first)
+                            F[i, d] = 0.0
+                        step += 1
+                        case_i[i, CI["step"]] = step
+                        t = step * dt
+                        case_f[i, CF["x_car"]] = case_f[i, CF["x_car"]] + case_f[i, CF["speed_mps"]] * dt
                     evaluate(tf, tin, vp, tp, sim, inv_mass, X, V, F, case_i, case_f, rec, irr, cout, ctot,
                              peaks, hist, i, t)
-                    shift_window(vp, tp, X, V, F, Ap, case_i, case_f, i)
-                    if case_i[i, CI["status"]] == STATUS_RUNNING and t >= case_f[i, CF["duration_s"]] - 0.5 * dt:
-                        case_i[i, CI["status"]] = STATUS_DONE
-                        case_f[i, CF["t_stop"]] = t
+                    if s >= init:
+                        shift_window(vp, tp, X, V, F, Ap, case_i, case_f, i)
+                        if case_i[i, CI["status"]] == STATUS_RUNNING and t >= case_f[i, CF["duration_s"]] - 0.5 * dt:
+                            case_i[i, CI["status"]] = STATUS_DONE
+                            case_f[i, CF["t_stop"]] = t
 
 
 @ti.kernel

@@ -19,6 +19,7 @@ elongated or conformal contact, where Hertz does not hold) values are clamped.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -48,8 +49,15 @@ def _ratio_from_g(g):
     return (E / (g * g) - K) / (K - E)
 
 
+def _read_only(*arrays):
+    for a in arrays:
+        a.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=4)
 def build_hertz_table(n_points: int = 1781) -> HertzTable:
-    """Tabulate g, m, n and S on a uniform theta grid (default 0.05° steps)."""
+    """Tabulate g, m, n and S on a uniform theta grid (default 0.05° steps). Kept per process
+    (read-only arrays): its 1781 root solves are a tenth of a second of every start."""
     from scipy.optimize import brentq
     from scipy.special import ellipe, ellipk
 
@@ -68,6 +76,7 @@ def build_hertz_table(n_points: int = 1781) -> HertzTable:
     # g -> 1 limit: K = E = pi/2, m = n = 1
     mcoef = np.cbrt(2.0 * E / (math.pi * g * g))
     S = np.sqrt(E) / (g * K**1.5)
+    _read_only(g, mcoef, S)
     return HertzTable(theta0_rad=float(theta[0]), dtheta_rad=float(theta[1] - theta[0]),
                       g=g, m=mcoef, n=g * mcoef, S=S)
 
