@@ -309,3 +309,14 @@ def search_states(tab: ContactTables, states: np.ndarray, models) -> list[list[l
     states = np.atleast_2d(states)
     models = np.broadcast_to(np.asarray(models, int), (states.shape[0],))
     return [[search_wheel(tab, st, side, int(m)) for side in (0, 1)] for st, m in zip(states, models)]
+
+
+def vertical_gaps(tab: ContactTables, state, side: int) -> tuple[np.ndarray, np.ndarray]:
+    """Wheel profile abscissa (m) and the vertical gap ΔZ = −δ_z (m, seed Eq. 5; negative where the
+    wheel sample penetrates the rail) of every wheel sample of one wheel; +inf where the sample does
+    not lie over the rail."""
+    frame = _rail_frame(tab, state, side)
+    xw, d, r, t = _wheel_samples(tab, side)
+    Y, Z, nY, nZ = _trace(state, tab, d, r, t)
+    lam_v, _, _, _, in_v, _ = _penetrations(tab, frame, Y, Z, nY, nZ)
+    return xw, np.where(in_v, -lam_v, np.inf)

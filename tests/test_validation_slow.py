@@ -37,9 +37,11 @@ def test_flange_contact_occurs_and_model1_stays_single_point(seismic):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "not produced here: no wheel ever has two contacts at once (max_contacts = 1 under every model). Under static "
-    "load and zero yaw the LMA/CHN60 contact jumps from the R90 throat (12 deg) to the R14 root (32 deg) between "
-    "y = 9.0 and 9.25 mm without a two-point state, and the El Centro runs never add enough yaw/roll to make one"))
+    "not produced here: no wheel ever has two contacts at once (max_contacts = 1 under every model). In more than "
+    "half of the flange-contact instants the R90 throat and the R14 root both penetrate, but the hump of the gap "
+    "between them stands only ~10 um above the deepest point against 40-120 um of approach, so Delta Z < 0 runs "
+    "through and seed Eq. 5 finds one zone ~16 mm wide (the LMA/CHN60 pair is conformal there; see "
+    "test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count and the validation report's two-point section)"))
 def test_multipoint_contact_appears_during_flange_contact(seismic):
     """Seed §4.2.1, Fig. 15 (t = 3.80 s): during flange contact Model 2 holds two contact points (tread and
     flange root) where Model 1 holds one; Models 2–4 share the segment search (Table 1, seed Eq. 5)."""
@@ -47,6 +49,30 @@ def test_multipoint_contact_appears_during_flange_contact(seismic):
     assert int(t.loc[t["model"] == 1, "max_contacts"].max()) == 1
     for m in (2, 3, 4):
         assert int(t.loc[t["model"] == m, "max_contacts"].max()) >= 2
+
+
+def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismic):
+    """Seed Eq. 5 (zones: maximal runs of ΔZ < 0), checked by a second implementation: every recorded
+    flange-contact instant of the leading wheelset, replayed in the NumPy contact twin from its pose
+    channels, holds as many zones as the Taichi kernel reported (max_contacts, Models 2–4); and where
+    two-point contact is absent, the reason is the one the xfail above gives — in some instants both the
+    throat and the root penetrate, joined through a hump lower than the approach."""
+    from fragility.model_params import load_model_params
+    from fragility.validation import two_point
+    from kernels.contact_tables import Assembly, build_tables
+
+    vehicle = load_model_params("crh2", "crts2").vehicle
+    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]))
+    t = seismic.table
+    m = two_point.flange_instant_margins(tables, seismic.histories, t)
+    assert len(m) > 0
+    for model in (2, 3, 4):
+        sub = m[m["model"] == model]
+        assert len(sub) > 0
+        assert int(sub["zones"].max()) <= int(t.loc[t["model"] == model, "max_contacts"].max())
+    if int(t.loc[t["model"] >= 2, "max_contacts"].max()) == 1:
+        joined = m[m["joined"]]
+        assert len(joined) > 0 and (joined["saddle_mm"] < joined["approach_mm"]).all()
 
 
 @pytest.mark.xfail(strict=True, reason=(

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from fragility.validation import metrics
+from fragility.validation import metrics, two_point
 from fragility.validation import seed_values as sv
 from fragility.validation.comparison import compare
 
@@ -197,8 +197,46 @@ def _verdict_reason(model: int, over, spike, t3, limits: dict) -> str:
     return text
 
 
-def findings_rows(runs) -> list:
-    """The qualitative findings the slow tests assert (seed §4.2.1, Figs. 15–18)."""
+def two_point_analysis(runs, vehicle: dict) -> dict:
+    """How close case b's flange contacts came to two zones (:mod:`fragility.validation.two_point`)."""
+    from kernels.contact_tables import Assembly, build_tables
+
+    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]))
+    b = runs.table[runs.table["group"] == "b"]
+    margins = two_point.flange_instant_margins(tables, runs.histories, b)
+    zone_map = two_point.two_zone_map(tables)
+    per_model = (margins.groupby("model").agg(instants=("zones", "size"), max_zones=("zones", "max"),
+                                              joined_share=("joined", "mean"),
+                                              approach_mm=("approach_mm", "median"),
+                                              saddle_mm=("saddle_mm", "median"),
+                                              zone_width_mm=("zone_width_mm", "median")).reset_index()
+                 if len(margins) else margins)
+    return {"summary": two_point.summary(margins, zone_map), "per_model": per_model, "map": zone_map}
+
+
+def _two_point_note(two: dict | None) -> str:
+    text = "NOT reproduced: no wheel has two contacts at once."
+    if two is None or not two["summary"]["flange_instants"]:
+        return text
+    s = two["summary"]
+    n2 = s["instants_with_two_zones"]
+    held = ("hold one zone each, as the kernel found" if n2 == 0 else
+            f"hold one zone except {n2} (between the kernel's recorded steps or on a decimated sample)")
+    return (text + f" Replayed in the NumPy twin, the leading wheelset's {s['flange_instants']} recorded flange-contact "
+            f"instants {held}. In {s['instants_joined']} of them the tread-side (R90 throat) and flange-root (R14) "
+            f"regions both penetrate, but the hump of the gap between them stands only "
+            f"{s['joined_saddle_median_mm'] * 1e3:.0f} µm (median; at most {s['joined_saddle_max_mm'] * 1e3:.0f} µm) "
+            f"above the deepest point, below the approach of {s['approach_mm_range'][0] * 1e3:.0f}–"
+            f"{s['approach_mm_range'][1] * 1e3:.0f} µm: ΔZ < 0 runs through, and the segment search (seed Eq. 5) sees "
+            f"one zone {s['zone_width_median_mm']:.0f} mm wide (median). This LMA/CHN60 pair is conformal from throat "
+            f"to root. Separate zones exist only in narrow windows: at zero yaw in {s['map_poses_with_two_zones']} of "
+            f"{s['map_poses']} (roll, rail roll, approach) poses of the map, none wider than "
+            f"{s['map_widest_mm']:.2f} mm of lateral displacement.")
+
+
+def findings_rows(runs, two: dict | None = None) -> list:
+    """The qualitative findings the slow tests assert (seed §4.2.1, Figs. 15–18); ``two``: the
+    :func:`two_point_analysis`, quoted where two-point contact is not reproduced."""
     t, h = runs.table, runs.histories
     b = t[t["group"] == "b"]
     mc = {int(m): int(b.loc[b["model"] == m, "max_contacts"].max()) for m in (1, 2, 3, 4)}
@@ -212,10 +250,7 @@ def findings_rows(runs) -> list:
     return [
         compare("findings", "max contacts per wheel, Models 1/2/3/4", "/".join(str(mc[m]) for m in (1, 2, 3, 4)),
                 "1 / ≥2 / ≥2 / ≥2 (two-point contact under Model 2 at 3.80 s)", "-", "§4.2.1, Fig. 15",
-                note=("reproduced." if mc[1] == 1 and min(mc[2], mc[3], mc[4]) >= 2 else
-                      "NOT reproduced: no wheel has two contacts at once. Under static load and zero yaw the LMA/CHN60 "
-                      "contact jumps from the R90 throat (12°) to the R14 root (32°) between y = 9.0 and 9.25 mm, "
-                      "without a two-point state; the dynamics here never combine enough yaw and roll to make one.")),
+                note="reproduced." if mc[1] == 1 and min(mc[2], mc[3], mc[4]) >= 2 else _two_point_note(two)),
         compare("findings", "max flange-region F_N, Model 2 vs Model 3 (kN)", f"{fn[2]:.1f} vs {fn[3]:.1f}",
                 "297.72 vs 87.02 (Model 2 larger)", "kN", "§4.2.1, Fig. 16d",
                 note="reproduced in direction (Model 2 larger), not in size." if fn[2] > fn[3] else "NOT reproduced."),
@@ -284,7 +319,8 @@ def compared_quantities(runs, limits: dict, vehicle: dict, static_rows) -> dict:
     deltas, delta_values = delta_range_rows(runs)
     t3_rows, t3, ver = table3_rows(runs, limits)
     nish, sine = nishimura_rows(runs, vehicle)
+    two = two_point_analysis(runs, vehicle) if (runs.table["group"] == "b").any() else None
     rows = (list(static_rows) + simulated_stiffness_rows(runs) + ordinary_rows(runs) + flange + deltas + t3_rows
-            + findings_rows(runs) + nish)
+            + findings_rows(runs, two) + nish)
     return {"rows": rows, "flange_per_sample": per_sample, "delta_ranges": delta_values, "table3": t3,
-            "verdicts": ver, "sine_cases": sine}
+            "verdicts": ver, "sine_cases": sine, "two_point": two}

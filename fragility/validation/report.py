@@ -86,10 +86,39 @@ def _markdown(result: dict, plan: ValidationPlan, files: list[str]) -> str:
         parts += [f"## {g}", "", to_markdown([r for r in rows if r.group == g]), ""]
     parts += ["## Table 3 indices per model (case b)", "", df_markdown(_flat(result["table3"]).round(4)), "",
               "## Flange-region maxima per sample (case b)", "",
-              df_markdown(result["flange_per_sample_frame"].round(4)), "",
-              "## Figures", ""]
+              df_markdown(result["flange_per_sample_frame"].round(4)), ""]
+    parts += _two_point_markdown(result["two_point"])
+    parts += ["## Figures", ""]
     parts += [f"![{f}]({f})" for f in files if f.endswith(".png")]
     return "\n".join(parts) + "\n"
+
+
+def _two_point_json(two):
+    if two is None:
+        return None
+    return {"summary": two["summary"], "per_model": two["per_model"].to_dict(orient="records"),
+            "map": two["map"].to_dict(orient="records")}
+
+
+def _two_point_markdown(two) -> list[str]:
+    from fragility.tables import to_markdown as df_markdown
+
+    if two is None:
+        return []
+    zone_map = two["map"].assign(y_two_zones_mm=two["map"]["y_two_zones_mm"].map(
+        lambda ys: ", ".join(f"{y:g}" for y in ys) if len(ys) else "none"))
+    return ["## Two-point contact (case b): how close the flange contacts came", "",
+            ("Every recorded instant where a wheel of the leading wheelset carries flange-region force, replayed "
+             "in the NumPy contact twin (fragility/validation/two_point.py): the approach (deepest vertical "
+             "penetration), the share of instants in which the tread-side and flange-root regions both penetrate "
+             "but are joined into one zone (ΔZ < 0 between them: the hump of the gap lies below the approach), "
+             "that hump's height above the deepest point, and the width of the zone on the wheel profile "
+             "(medians)."), "",
+            df_markdown(two["per_model"].round(4)), "",
+            ("Where two separate zones can exist at all (zero yaw, rail not displaced; left wheel): lateral "
+             "displacements at which the wheel holds at least two zones, per wheelset roll, rail roll and "
+             "approach, on a 0.05 mm grid from 6 to 12.5 mm."), "",
+            df_markdown(zone_map.round(4)), ""]
 
 
 def _flat(table3):
@@ -148,6 +177,7 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
             "verdicts": result["verdicts"].to_dict(orient="records"),
             "delta_ranges": result["delta_ranges"], "sine_cases": result["sine_cases"],
             "flange_region_per_sample": result["flange_per_sample"],
+            "two_point": _two_point_json(result["two_point"]),
             "cases": cases.to_dict(orient="records"),
             "files": sorted(files + ["validation.md", MARKER]),
         }

@@ -1,0 +1,116 @@
+"""Why (or whether) two-point contact appears: the two-zone approach windows of the profile pair,
+and how far the simulated flange contacts of case b stayed from them (seed §4.2.1, Fig. 15).
+
+The kernel reports how many contacts a wheel held (``max_contacts``); this module says how close
+a wheel came to holding two. It replays, with the NumPy contact twin
+(:func:`kernels.contact_numpy.vertical_gaps`), the leading wheelset's recorded pose at every
+instant where one of its wheels carries flange-region force, and measures the distance from the
+present approach to the nearest approach window in which a second zone exists
+(:mod:`kernels.contact_zones`). A static map over lateral displacement, wheelset roll and rail
+roll shows where such windows exist at all. Pure NumPy and pandas; no Taichi.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from kernels import contact_numpy, contact_zones
+from kernels.contact_tables import S, zero_states
+
+#: the recorded pose of the leading wheelset (kernels.batch.HIST_CHANNELS) -> contact state fields
+POSE_CHANNELS = {"ws1_y": "y", "ws1_z": "z", "ws1_roll": "roll", "ws1_yaw": "yaw",
+                 "ws1_rail_l_dy": "rail_l_dy", "ws1_rail_l_dz": "rail_l_dz", "ws1_rail_l_dgamma": "rail_l_dgamma",
+                 "ws1_rail_r_dy": "rail_r_dy", "ws1_rail_r_dz": "rail_r_dz", "ws1_rail_r_dgamma": "rail_r_dgamma"}
+#: the static map: wheelset roll and rail roll (rad), lateral displacements (m), approaches (m)
+MAP_ROLLS = (-4e-3, 0.0, 4e-3)
+MAP_RAIL_ROLLS = (-1e-2, 0.0, 1e-2)
+MAP_Y = np.round(np.arange(6.0, 12.5001, 0.05), 2) * 1e-3
+MAP_APPROACHES = (5e-5, 1e-4, 2e-4)
+
+
+def _state(pose: dict):
+    st = zero_states(1)[0]
+    for field, value in pose.items():
+        st[S[field]] = value
+    return st
+
+
+def instant_margin(tables, state, side: int) -> dict:
+    """The zones of one wheel in one pose, and where its two-zone windows lie (lengths in mm).
+
+    ``to_two_zones_mm``: distance from the present approach to the nearest window (0 inside one);
+    ``joined``: a window lies below the present approach, i.e. two regions of the profile both
+    penetrate but the gap between them (``saddle_mm`` above the deepest point) has sunk below the
+    rail too, so the segment search sees one zone; ``zone_width_mm``: the lateral extent of the
+    deepest zone on the wheel profile."""
+    xw, gap = contact_numpy.vertical_gaps(tables, state, side)
+    approach = -float(gap[np.isfinite(gap)].min())
+    w = contact_zones.approach_windows(gap)
+    below = w[w[:, 1] <= approach]
+    k = int(np.argmin(gap))
+    pen = gap < 0.0
+    lo = hi = k
+    while lo > 0 and pen[lo - 1]:
+        lo -= 1
+    while hi < len(gap) - 1 and pen[hi + 1]:
+        hi += 1
+    return {"approach_mm": approach * 1e3, "zones": contact_zones.zone_count(gap, approach),
+            "to_two_zones_mm": contact_zones.distance_to_two_zones(gap, approach) * 1e3,
+            "joined": bool(len(below)), "saddle_mm": float(below[:, 1].max()) * 1e3 if len(below) else float("nan"),
+            "zone_width_mm": float(xw[hi] - xw[lo]) * 1e3}
+
+
+def flange_instant_margins(tables, histories: dict, table: pd.DataFrame) -> pd.DataFrame:
+    """:func:`instant_margin` for every (case, recorded instant, WS1 wheel) with flange-region force."""
+    rows = []
+    for _, case in table.iterrows():
+        h = histories.get(case["case_id"])
+        if h is None or not set(POSE_CHANNELS) <= set(h.columns):
+            continue
+        for side, wheel in enumerate(("w1l", "w1r")):
+            for _, r in h[h[f"fn_z2_{wheel}"] > 0.0].iterrows():
+                st = _state({field: r[ch] for ch, field in POSE_CHANNELS.items()})
+                rows.append({"case_id": int(case["case_id"]), "model": int(case["model"]),
+                             "irregularity_seed": int(case["irregularity_seed"]), "t_s": float(r["t"]),
+                             "wheel": wheel, **instant_margin(tables, st, side)})
+    return pd.DataFrame(rows, columns=["case_id", "model", "irregularity_seed", "t_s", "wheel", "approach_mm", "zones",
+                                       "to_two_zones_mm", "joined", "saddle_mm", "zone_width_mm"])
+
+
+def two_zone_map(tables, rolls=MAP_ROLLS, rail_rolls=MAP_RAIL_ROLLS, ys=MAP_Y, approaches=MAP_APPROACHES,
+                 side: int = 0) -> pd.DataFrame:
+    """Where the pair can hold two zones: per wheelset roll, rail roll and approach, the lateral
+    displacements (mm) at which the wheel of ``side`` has at least two zones (zero yaw, rail in place)."""
+    rows = []
+    for roll in rolls:
+        for rail_roll in rail_rolls:
+            rail = "rail_l_dgamma" if side == 0 else "rail_r_dgamma"
+            gaps = [contact_numpy.vertical_gaps(tables, _state({"y": y, "roll": roll, rail: rail_roll}), side)[1]
+                    for y in ys]
+            for a in approaches:
+                two = [round(float(y) * 1e3, 2) for y, g in zip(ys, gaps) if contact_zones.zone_count(g, a) >= 2]
+                rows.append({"roll_mrad": roll * 1e3, "rail_roll_mrad": rail_roll * 1e3, "approach_mm": a * 1e3,
+                             "y_two_zones_mm": two, "width_mm": len(two) * float(ys[1] - ys[0]) * 1e3})
+    return pd.DataFrame(rows)
+
+
+def summary(margins: pd.DataFrame, zone_map: pd.DataFrame) -> dict:
+    """The numbers the validation report quotes (lengths in mm)."""
+    m = margins
+    j = m[m["joined"]] if len(m) else m
+    nan = float("nan")
+    return {
+        "flange_instants": len(m),
+        "instants_with_two_zones": int((m["zones"] >= 2).sum()) if len(m) else 0,
+        "instants_joined": len(j),
+        "joined_saddle_median_mm": float(j["saddle_mm"].median()) if len(j) else nan,
+        "joined_saddle_max_mm": float(j["saddle_mm"].max()) if len(j) else nan,
+        "joined_approach_min_mm": float(j["approach_mm"].min()) if len(j) else nan,
+        "zone_width_median_mm": float(m["zone_width_mm"].median()) if len(m) else nan,
+        "closest_to_two_zones_mm": float(m["to_two_zones_mm"].min()) if len(m) else nan,
+        "approach_mm_range": [float(m["approach_mm"].min()), float(m["approach_mm"].max())] if len(m) else [nan, nan],
+        "map_poses_with_two_zones": int((zone_map["width_mm"] > 0).sum()),
+        "map_poses": len(zone_map),
+        "map_widest_mm": float(zone_map["width_mm"].max()) if len(zone_map) else 0.0,
+    }
