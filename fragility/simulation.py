@@ -160,8 +160,10 @@ def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_lengt
 
 
 def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSettings(), progress=None,
-              history_case_ids=(), history_decimation: int = 10) -> SimulationResult:
-    """Simulate the rows of ``cases`` in one batch kernel (see module docstring)."""
+              history_case_ids=(), history_decimation: int = 10, sim_overrides: dict | None = None) -> SimulationResult:
+    """Simulate the rows of ``cases`` in one batch kernel (see module docstring). ``sim_overrides``:
+    simulator constants by :data:`kernels.batch.SIM_SLOTS` name (benchmarks/stage_costs.py switches
+    stages off with ``profile_skip``; never in production)."""
     from kernels import batch
 
     required = ("case_id", "model", "record", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s")
@@ -200,7 +202,8 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
     known = set(setup["static"])
     res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, case_arrays, records, irr, irr_step,
                           dt=settings.dt_s, chunk_steps=settings.chunk_steps, history_cases=hist_rows,
-                          history_decimation=history_decimation, progress=progress, threads=settings.threads,
+                          history_decimation=history_decimation, sim_overrides=sim_overrides,
+                          progress=progress, threads=settings.threads,
                           arch=settings.arch, static_cache=setup["static"])
     if set(setup["static"]) - known:
         static_cache.save_static_states(static_name, setup["static"])

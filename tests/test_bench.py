@@ -110,3 +110,19 @@ def test_gpu_summary_has_no_thread_scaling():
     assert res["arch"] == "cuda" and res["threads"] is None and res["parallel_efficiency"] is None
     assert "case_steps_per_s_gpu" in res["rows"][0] and res["sim_s_per_wall_s"] == pytest.approx(0.9)
     assert "gpu" in format_report(res)
+
+
+def test_stage_switches_of_benchmarks_stage_costs_remove_their_forces():
+    """benchmarks/stage_costs.py times the step with stages off (kernels.batch profile_skip). With the
+    contact off no wheel-rail force ever acts (every max Fz and Fy is 0), while the same batch with
+    nothing switched off carries the static wheel load (Fz > 60 kN)."""
+    from fragility.bench_worker import bench_cases
+    from fragility.simulation import SimulationSettings, run_cases
+    from kernels.batch import SKIP_CONTACT
+
+    settings = SimulationSettings(threads=1)
+    cases = bench_cases(2, 3e-4, 0.0)
+    on = run_cases(cases, settings).table
+    off = run_cases(cases, settings, sim_overrides={"profile_skip": SKIP_CONTACT}).table
+    assert (on["max_fz_kN"] > 60.0).all()
+    assert (off["max_fz_kN"] == 0.0).all() and (off["max_fy_kN"] == 0.0).all()

@@ -1,0 +1,95 @@
+"""Where the time of one case-step goes: the full model against the same batch with stages switched off.
+
+    python benchmarks/stage_costs.py [--cases 16] [--duration-s 0.1] [--repeats 3] [--json]
+
+One process, one Taichi thread, pinned to one CPU. The batch is the bench's full-model case
+(Model 4, El Centro NS at 0.3 g, 300 km/h, dt = 1e-4 s, fragility/bench_worker.py). Each stage
+set is timed as the CPU time of a ``duration_s`` batch minus that of a 2-step batch (start-up and
+the static solve cancel), divided by the extra case-steps; the smallest of ``repeats`` runs is
+kept. Stages are switched off through the kernel's ``profile_skip`` constant
+(kernels.batch.SKIP_CONTACT / SKIP_TRACK / SKIP_SUSPENSION): with the contact off the wheelsets
+fall freely, so the rows below the first are timings of the remaining stages, not simulations.
+
+It also prints the per-core budget of the issue-9 throughput target (11 simulated case-seconds
+per wall second on 2 cores): 2 / (11 / dt) s per case-step on each core.
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+TARGET_SIM_S_PER_WALL_S = 11.0
+CORES = 2
+
+
+def _cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=16)
+    ap.add_argument("--duration-s", type=float, default=0.1)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+    from fragility.bench_worker import BENCH_PGA_G, BENCH_RECORD, bench_cases
+    from fragility.records.io import load_record
+    from fragility.simulation import SimulationSettings, run_cases
+    from kernels.batch import SKIP_CONTACT, SKIP_SUSPENSION, SKIP_TRACK
+
+    settings = SimulationSettings(threads=1)
+    dt = settings.dt_s
+    scale = BENCH_PGA_G / load_record(BENCH_RECORD).pga_g
+    stages = (("full model", 0), ("contact off", SKIP_CONTACT),
+              ("contact, suspension off", SKIP_CONTACT | SKIP_SUSPENSION),
+              ("contact, suspension, track off", SKIP_CONTACT | SKIP_SUSPENSION | SKIP_TRACK))
+
+    def cpu_of(n, duration, skip):
+        c0 = _cpu_s()
+        res = run_cases(bench_cases(n, duration, scale), settings, sim_overrides={"profile_skip": skip})
+        steps = float(res.table["t_stop_s"].sum()) / dt
+        return _cpu_s() - c0, steps
+
+    run_cases(bench_cases(4, 2 * dt, scale), settings)          # compile or load, static solve
+    rows = []
+    for name, skip in stages:
+        best = float("inf")
+        for _ in range(args.repeats):
+            c_short, s_short = cpu_of(args.cases, 2 * dt, skip)
+            c_long, s_long = cpu_of(args.cases, args.duration_s, skip)
+            best = min(best, (c_long - c_short) / (s_long - s_short))
+        rows.append({"stages": name, "profile_skip": skip, "us_per_case_step": best * 1e6})
+    full = rows[0]["us_per_case_step"]
+    budget_us = CORES / (TARGET_SIM_S_PER_WALL_S / dt) * 1e6
+    out = {"rows": rows, "contact_us": full - rows[1]["us_per_case_step"],
+           "suspension_us": rows[1]["us_per_case_step"] - rows[2]["us_per_case_step"],
+           "track_us": rows[2]["us_per_case_step"] - rows[3]["us_per_case_step"],
+           "rest_us": rows[3]["us_per_case_step"], "target_budget_us_per_core": budget_us,
+           "cases": args.cases, "duration_s": args.duration_s, "time": time.strftime("%Y-%m-%d %H:%M:%S")}
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"one core, {args.cases} cases x {args.duration_s:g} s (Model 4, El Centro {BENCH_PGA_G:g} g, 300 km/h)")
+    for r in rows:
+        print(f"  {r['stages']:32s} {r['us_per_case_step']:7.1f} us per case-step")
+    print(f"  -> contact {out['contact_us']:.1f} us ({out['contact_us'] / full:.0%}), suspension "
+          f"{out['suspension_us']:.1f} us, track {out['track_us']:.1f} us, integrator and the rest "
+          f"{out['rest_us']:.1f} us")
+    print(f"target 11 sim s / wall s on {CORES} cores: {budget_us:.1f} us per case-step per core; "
+          f"the full model needs {full / budget_us:.1f}x that, the model without its contact "
+          f"{rows[1]['us_per_case_step'] / budget_us:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
