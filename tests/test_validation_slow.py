@@ -75,12 +75,29 @@ def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismi
         assert len(joined) > 0 and (joined["saddle_mm"] < joined["approach_mm"]).all()
 
 
+def test_model2_compression_exceeds_model3_at_identical_flange_states(seismic):
+    """Seed §4.2.1, Fig. 16 and Eqs. 3–4: on the same wheel-rail pose Model 2's vertical-penetration
+    compression δz / cos θ exceeds Model 3's normal penetration in the flange region (geometrically
+    δz ≈ δn / cos θ, so δ2 / δ3 ≈ 1 / cos² θ), and with it the normal force. Every recorded flange pose
+    of case b, replayed under both rules in the NumPy twin: Model 2's F_N is the larger on every one,
+    and the median δ ratio lies within 10 % of 1/cos² θ at the median contact angle."""
+    from fragility.model_params import load_model_params
+    from fragility.validation.quantities import two_point_analysis
+
+    same = two_point_analysis(seismic, load_model_params("crh2", "crts2").vehicle)["identical_states"]
+    assert same["instants"] > 0
+    assert same["share_model2_larger"] == 1.0 and same["fn_ratio_range"][0] > 1.0
+    expected = 1.0 / np.cos(np.radians(same["angle_deg_median"])) ** 2
+    assert same["delta_ratio_median"] == pytest.approx(expected, rel=0.1)
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "not produced here: the flange-region maxima of Models 2 and 3 differ by 3 % (122.5 and 118.9 kN over four "
     "samples) and Model 3's is the larger on two samples (111.8 vs 111.5, 105.3 vs 103.3 kN). The flange is reached "
     "briefly, at the R90 throat and lower R14 root (10-35 deg), where the force is set by the wheelset's momentum "
     "rather than by the compression formula: Model 2's larger delta per unit of geometric penetration "
-    "(1/cos^2 theta <= 1.5) just makes it penetrate less"))
+    "(1.15-2.1x at the recorded flange poses, test_model2_compression_exceeds_model3_at_identical_flange_states) "
+    "just makes it penetrate less"))
 def test_model2_flange_normal_force_exceeds_model3(seismic):
     """Seed §4.2.1, Fig. 16d: the vertical-penetration compression of Model 2 (δ = δz / cos θ, seed Eq. 4)
     overestimates the flange-region normal force against the normal penetration of Model 3 (Eq. 3):

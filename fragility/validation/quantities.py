@@ -199,11 +199,14 @@ def _verdict_reason(model: int, over, spike, t3, limits: dict) -> str:
 
 def two_point_analysis(runs, vehicle: dict) -> dict:
     """How close case b's flange contacts came to two zones (:mod:`fragility.validation.two_point`)."""
+    from fragility.simulation import SimulationSettings
     from kernels.contact_tables import Assembly, build_tables
 
-    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]))
+    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]),
+                          wheel_step_mm=SimulationSettings().wheel_step_mm)
     b = runs.table[runs.table["group"] == "b"]
     margins = two_point.flange_instant_margins(tables, runs.histories, b)
+    same = two_point.compression_at_identical_states(tables, runs.histories, b)
     zone_map = two_point.two_zone_map(tables)
     per_model = (margins.groupby("model").agg(instants=("zones", "size"), max_zones=("zones", "max"),
                                               joined_share=("joined", "mean"),
@@ -211,7 +214,17 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
                                               saddle_mm=("saddle_mm", "median"),
                                               zone_width_mm=("zone_width_mm", "median")).reset_index()
                  if len(margins) else margins)
-    return {"summary": two_point.summary(margins, zone_map), "per_model": per_model, "map": zone_map}
+    ratio = same["fn2_kN"] / same["fn3_kN"]
+    nan = float("nan")
+    identical = {"instants": len(same), "share_model2_larger": float((ratio > 1.0).mean()) if len(same) else nan,
+                 "fn_ratio_median": float(ratio.median()) if len(same) else nan,
+                 "fn_ratio_range": [float(ratio.min()), float(ratio.max())] if len(same) else [nan, nan],
+                 "delta_ratio_median": float((same["delta2_mm"] / same["delta3_mm"]).median()) if len(same) else nan,
+                 "angle_deg_median": float(same["angle_deg"].median()) if len(same) else nan,
+                 "angle_deg_range": ([float(same["angle_deg"].min()), float(same["angle_deg"].max())] if len(same)
+                                     else [nan, nan])}
+    return {"summary": two_point.summary(margins, zone_map), "per_model": per_model, "map": zone_map,
+            "identical_states": identical}
 
 
 def _two_point_note(two: dict | None) -> str:
@@ -234,6 +247,22 @@ def _two_point_note(two: dict | None) -> str:
             f"{s['map_widest_mm']:.2f} mm of lateral displacement.")
 
 
+def _compression_note(fn: dict, two: dict | None) -> str:
+    text = ("reproduced in direction (Model 2 larger), not in size." if fn[2] > fn[3] else
+            "NOT reproduced in the dynamic maxima.")
+    same = two["identical_states"] if two is not None else None
+    if not same or not same["instants"]:
+        return text
+    lo, hi = same["fn_ratio_range"]
+    return (text + f" At identical states — the {same['instants']} recorded flange poses replayed under both rules in "
+            f"the NumPy twin — Model 2's flange F_N is the larger at {same['share_model2_larger']:.0%} of them, "
+            f"{lo:.2f}–{hi:.2f}× Model 3's (median {same['fn_ratio_median']:.2f}; δ ratio median "
+            f"{same['delta_ratio_median']:.2f} ≈ 1/cos²θ at the median contact angle {same['angle_deg_median']:.0f}°, "
+            f"range {same['angle_deg_range'][0]:.0f}–{same['angle_deg_range'][1]:.0f}°): the seed's mechanism "
+            "(Eq. 4 against Eq. 3). In the dynamics the stiffer Model 2 contact just penetrates less, and the peaks, "
+            "set by the wheelset's momentum, end up within a few per cent of each other.")
+
+
 def findings_rows(runs, two: dict | None = None) -> list:
     """The qualitative findings the slow tests assert (seed §4.2.1, Figs. 15–18); ``two``: the
     :func:`two_point_analysis`, quoted where two-point contact is not reproduced."""
@@ -253,7 +282,7 @@ def findings_rows(runs, two: dict | None = None) -> list:
                 note="reproduced." if mc[1] == 1 and min(mc[2], mc[3], mc[4]) >= 2 else _two_point_note(two)),
         compare("findings", "max flange-region F_N, Model 2 vs Model 3 (kN)", f"{fn[2]:.1f} vs {fn[3]:.1f}",
                 "297.72 vs 87.02 (Model 2 larger)", "kN", "§4.2.1, Fig. 16d",
-                note="reproduced in direction (Model 2 larger), not in size." if fn[2] > fn[3] else "NOT reproduced."),
+                note=_compression_note(fn, two)),
         compare("findings", "largest |Δ34| vs largest |Δ23| over wheel forces", f"{spread('Delta34'):.3f} vs "
                 f"{spread('Delta23'):.3f}", "0.2355 vs 3.395 (Δ34 much smaller)", "-", "§4.2.1, Fig. 18",
                 note=("reproduced." if spread("Delta34") < 0.5 * spread("Delta23") else

@@ -97,7 +97,7 @@ def _two_point_json(two):
     if two is None:
         return None
     return {"summary": two["summary"], "per_model": two["per_model"].to_dict(orient="records"),
-            "map": two["map"].to_dict(orient="records")}
+            "map": two["map"].to_dict(orient="records"), "identical_states": two["identical_states"]}
 
 
 def _two_point_markdown(two) -> list[str]:

@@ -61,21 +61,49 @@ def instant_margin(tables, state, side: int) -> dict:
             "zone_width_mm": float(xw[hi] - xw[lo]) * 1e3}
 
 
-def flange_instant_margins(tables, histories: dict, table: pd.DataFrame) -> pd.DataFrame:
-    """:func:`instant_margin` for every (case, recorded instant, WS1 wheel) with flange-region force."""
-    rows = []
+def flange_instants(histories: dict, table: pd.DataFrame):
+    """Yield (case row, time s, wheel name, side, contact state) for every recorded instant where a
+    wheel of the leading wheelset carries flange-region (zone 2) force, the state rebuilt from the
+    pose channels."""
     for _, case in table.iterrows():
         h = histories.get(case["case_id"])
         if h is None or not set(POSE_CHANNELS) <= set(h.columns):
             continue
         for side, wheel in enumerate(("w1l", "w1r")):
             for _, r in h[h[f"fn_z2_{wheel}"] > 0.0].iterrows():
-                st = _state({field: r[ch] for ch, field in POSE_CHANNELS.items()})
-                rows.append({"case_id": int(case["case_id"]), "model": int(case["model"]),
-                             "irregularity_seed": int(case["irregularity_seed"]), "t_s": float(r["t"]),
-                             "wheel": wheel, **instant_margin(tables, st, side)})
+                yield case, float(r["t"]), wheel, side, _state({field: r[ch] for ch, field in POSE_CHANNELS.items()})
+
+
+def _key(case, t, wheel) -> dict:
+    return {"case_id": int(case["case_id"]), "model": int(case["model"]),
+            "irregularity_seed": int(case["irregularity_seed"]), "t_s": t, "wheel": wheel}
+
+
+def flange_instant_margins(tables, histories: dict, table: pd.DataFrame) -> pd.DataFrame:
+    """:func:`instant_margin` for every (case, recorded instant, WS1 wheel) with flange-region force."""
+    rows = [{**_key(case, t, wheel), **instant_margin(tables, st, side)}
+            for case, t, wheel, side, st in flange_instants(histories, table)]
     return pd.DataFrame(rows, columns=["case_id", "model", "irregularity_seed", "t_s", "wheel", "approach_mm", "zones",
                                        "to_two_zones_mm", "joined", "saddle_mm", "zone_width_mm"])
+
+
+def compression_at_identical_states(tables, histories: dict, table: pd.DataFrame) -> pd.DataFrame:
+    """Models 2 and 3 on the same poses: every flange instant replayed under both compression rules
+    (seed Eq. 4, δ = δz / cos θ, against Eq. 3, δ = δn) in the NumPy twin; the flange-zone contact's
+    compression (mm), normal force (kN) and contact angle (deg) of each."""
+    rows = []
+    for case, t, wheel, side, st in flange_instants(histories, table):
+        got = {}
+        for model in (2, 3):
+            flange = [c for c in contact_numpy.search_wheel(tables, st, side, model) if c["zone"] == 1]
+            if flange:
+                got[model] = flange[0]
+        if len(got) == 2:
+            rows.append({**_key(case, t, wheel), "delta2_mm": got[2]["delta"] * 1e3, "delta3_mm": got[3]["delta"] * 1e3,
+                         "fn2_kN": got[2]["normal_force"] / 1e3, "fn3_kN": got[3]["normal_force"] / 1e3,
+                         "angle_deg": float(np.degrees(got[3]["contact_angle"]))})
+    return pd.DataFrame(rows, columns=["case_id", "model", "irregularity_seed", "t_s", "wheel", "delta2_mm",
+                                       "delta3_mm", "fn2_kN", "fn3_kN", "angle_deg"])
 
 
 def two_zone_map(tables, rolls=MAP_ROLLS, rail_rolls=MAP_RAIL_ROLLS, ys=MAP_Y, approaches=MAP_APPROACHES,
