@@ -23,6 +23,15 @@ def seismic():
     return runs
 
 
+@pytest.fixture(scope="module")
+def identical(seismic):
+    """Every recorded flange pose replayed under Models 2-4 (fragility.validation.quantities)."""
+    from fragility.model_params import load_model_params
+    from fragility.validation.quantities import two_point_analysis
+
+    return two_point_analysis(seismic, load_model_params("crh2", "crts2").vehicle)["identical_states"]
+
+
 def _ids(runs, model):
     return list(runs.table.loc[runs.table["model"] == model, "case_id"])
 
@@ -75,20 +84,28 @@ def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismi
         assert len(joined) > 0 and (joined["saddle_mm"] < joined["approach_mm"]).all()
 
 
-def test_model2_compression_exceeds_model3_at_identical_flange_states(seismic):
+def test_model2_compression_exceeds_model3_at_identical_flange_states(identical):
     """Seed §4.2.1, Fig. 16 and Eqs. 3–4: on the same wheel-rail pose Model 2's vertical-penetration
     compression δz / cos θ exceeds Model 3's normal penetration in the flange region (geometrically
     δz ≈ δn / cos θ, so δ2 / δ3 ≈ 1 / cos² θ), and with it the normal force. Every recorded flange pose
     of case b, replayed under both rules in the NumPy twin: Model 2's F_N is the larger on every one,
     and the median δ ratio lies within 10 % of 1/cos² θ at the median contact angle."""
-    from fragility.model_params import load_model_params
-    from fragility.validation.quantities import two_point_analysis
-
-    same = two_point_analysis(seismic, load_model_params("crh2", "crts2").vehicle)["identical_states"]
+    same = identical
     assert same["instants"] > 0
     assert same["share_model2_larger"] == 1.0 and same["fn_ratio_range"][0] > 1.0
     expected = 1.0 / np.cos(np.radians(same["angle_deg_median"])) ** 2
     assert same["delta_ratio_median"] == pytest.approx(expected, rel=0.1)
+
+
+def test_stiffness_formula_matters_less_than_compression_rule_at_identical_flange_states(identical):
+    """Seed §4.2.1, Figs. 16–18 and §6: the normal-contact stiffness formula (Model 3, empirical Eq. 7, against
+    Model 4, Hertz Eq. 8) changes the flange-region normal force less than the compression rule does (Model 2,
+    Eq. 4, against Model 3, Eq. 3). On every recorded flange pose of case b, replayed under Models 2, 3 and 4 in the
+    NumPy twin, with the seed's Δ23 = F2/F3 − 1 and Δ34 = F3/F4 − 1: the largest |Δ34| is under half the largest
+    |Δ23| (the seed's criterion of Fig. 18, here on the same pose rather than on dynamic maxima)."""
+    same = identical
+    assert same["instants"] > 0
+    assert same["abs_delta34_max"] < 0.5 * same["abs_delta23_max"]
 
 
 @pytest.mark.xfail(strict=True, reason=(

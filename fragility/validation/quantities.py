@@ -223,6 +223,14 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
                  "angle_deg_median": float(same["angle_deg"].median()) if len(same) else nan,
                  "angle_deg_range": ([float(same["angle_deg"].min()), float(same["angle_deg"].max())] if len(same)
                                      else [nan, nan])}
+    # the seed's relative differences (§4.2.1) of the flange force on the same pose: Δ23 = F2/F3 − 1, Δ34 = F3/F4 − 1
+    d23 = (same["fn2_kN"] / same["fn3_kN"] - 1.0).abs()
+    d34 = (same["fn3_kN"] / same["fn4_kN"] - 1.0).abs()
+    identical.update({"abs_delta23_median": float(d23.median()) if len(same) else nan,
+                      "abs_delta34_median": float(d34.median()) if len(same) else nan,
+                      "abs_delta23_max": float(d23.max()) if len(same) else nan,
+                      "abs_delta34_max": float(d34.max()) if len(same) else nan,
+                      "share_delta34_below_delta23": float((d34 < d23).mean()) if len(same) else nan})
     return {"summary": two_point.summary(margins, zone_map), "per_model": per_model, "map": zone_map,
             "identical_states": identical}
 
@@ -288,8 +296,20 @@ def findings_rows(runs, two: dict | None = None) -> list:
                 note=("reproduced." if spread("Delta34") < 0.5 * spread("Delta23") else
                       "NOT reproduced: " + ("Model 4's single-step vertical force spikes (1:40/R450 junction) make Δ34 "
                                             "on Fz large, while " if spike else "")
-                      + f"Models 2 and 3 differ little without hard flange contact ({len(cols)} maxima per case).")),
+                      + f"Models 2 and 3 differ little without hard flange contact ({len(cols)} maxima per case).")
+                + _stiffness_note(two)),
     ]
+
+
+def _stiffness_note(two: dict | None) -> str:
+    same = two["identical_states"] if two is not None else None
+    if not same or not same["instants"]:
+        return ""
+    return (f" On identical states (the {same['instants']} flange poses replayed in the NumPy twin) the flange normal "
+            f"force does follow the seed: the largest |Δ34| is {same['abs_delta34_max']:.2f} against the largest "
+            f"|Δ23| {same['abs_delta23_max']:.2f} (medians {same['abs_delta34_median']:.2f} and "
+            f"{same['abs_delta23_median']:.2f}; |Δ34| the smaller on {same['share_delta34_below_delta23']:.1%} of the "
+            "poses): the stiffness formula matters less than the compression rule at a given pose.")
 
 
 def ordinary_rows(runs) -> list:

@@ -88,22 +88,24 @@ def flange_instant_margins(tables, histories: dict, table: pd.DataFrame) -> pd.D
 
 
 def compression_at_identical_states(tables, histories: dict, table: pd.DataFrame) -> pd.DataFrame:
-    """Models 2 and 3 on the same poses: every flange instant replayed under both compression rules
-    (seed Eq. 4, δ = δz / cos θ, against Eq. 3, δ = δn) in the NumPy twin; the flange-zone contact's
-    compression (mm), normal force (kN) and contact angle (deg) of each."""
+    """Models 2, 3 and 4 on the same poses: every flange instant replayed in the NumPy twin under the
+    vertical-penetration rule (Model 2, seed Eq. 4: δ = δz / cos θ), the normal penetration (Model 3,
+    Eq. 3) and Hertz's stiffness (Model 4, Eq. 8); the flange-zone contact's compression (mm) and normal
+    force (kN) under each, and the contact angle (deg)."""
     rows = []
     for case, t, wheel, side, st in flange_instants(histories, table):
         got = {}
-        for model in (2, 3):
+        for model in (2, 3, 4):
             flange = [c for c in contact_numpy.search_wheel(tables, st, side, model) if c["zone"] == 1]
             if flange:
                 got[model] = flange[0]
-        if len(got) == 2:
-            rows.append({**_key(case, t, wheel), "delta2_mm": got[2]["delta"] * 1e3, "delta3_mm": got[3]["delta"] * 1e3,
-                         "fn2_kN": got[2]["normal_force"] / 1e3, "fn3_kN": got[3]["normal_force"] / 1e3,
+        if len(got) == 3:
+            rows.append({**_key(case, t, wheel),
+                         **{f"delta{m}_mm": got[m]["delta"] * 1e3 for m in (2, 3, 4)},
+                         **{f"fn{m}_kN": got[m]["normal_force"] / 1e3 for m in (2, 3, 4)},
                          "angle_deg": float(np.degrees(got[3]["contact_angle"]))})
     return pd.DataFrame(rows, columns=["case_id", "model", "irregularity_seed", "t_s", "wheel", "delta2_mm",
-                                       "delta3_mm", "fn2_kN", "fn3_kN", "angle_deg"])
+                                       "delta3_mm", "delta4_mm", "fn2_kN", "fn3_kN", "fn4_kN", "angle_deg"])
 
 
 def two_zone_map(tables, rolls=MAP_ROLLS, rail_rolls=MAP_RAIL_ROLLS, ys=MAP_Y, approaches=MAP_APPROACHES,
