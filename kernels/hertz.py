@@ -76,9 +76,10 @@ def build_hertz_table(n_points: int = 1781) -> HertzTable:
     # g -> 1 limit: K = E = pi/2, m = n = 1
     mcoef = np.cbrt(2.0 * E / (math.pi * g * g))
     S = np.sqrt(E) / (g * K**1.5)
-    _read_only(g, mcoef, S)
+    ncoef = g * mcoef
+    _read_only(g, mcoef, ncoef, S)
     return HertzTable(theta0_rad=float(theta[0]), dtheta_rad=float(theta[1] - theta[0]),
-                      g=g, m=mcoef, n=g * mcoef, S=S)
+                      g=g, m=mcoef, n=ncoef, S=S)
 
 
 def lookup_hertz(table: HertzTable, cos_theta):

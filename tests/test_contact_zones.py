@@ -75,13 +75,13 @@ def test_the_centred_tread_contact_is_far_from_two_zones(tables):
 
 
 def test_flange_instants_are_replayed_from_the_recorded_pose(tables):
-    """fragility.validation.two_point reads the leading wheelset's pose channels of a history
+    """fragility.validation.flange_replay reads the leading wheelset's pose channels of a history
     (kernels.batch.HIST_CHANNELS) back into a contact state: a recorded instant at the two-point pose
     inside its window holds two zones, one below the window none (it is skipped: no flange force
     recorded), one above it a single joined zone whose hump lies below the approach."""
     import pandas as pd
 
-    from fragility.validation import two_point
+    from fragility.validation import flange_replay
 
     _, gap0 = contact_numpy.vertical_gaps(tables, _pose(tables, 0.0)[0], 0)
     lo, hi = contact_zones.approach_windows(gap0)[0]
@@ -89,10 +89,10 @@ def test_flange_instants_are_replayed_from_the_recorded_pose(tables):
     for t, approach, fn in ((0.1, 0.5 * (lo + hi), 5e4), (0.2, hi + 2e-5, 6e4), (0.3, lo - 1e-6, 0.0)):
         st = _pose(tables, approach)[0]
         row = {"t": t, "fn_z2_w1l": fn, "fn_z2_w1r": 0.0}
-        row.update({ch: st[S[field]] for ch, field in two_point.POSE_CHANNELS.items()})
+        row.update({ch: st[S[field]] for ch, field in flange_replay.POSE_CHANNELS.items()})
         rows.append(row)
     table = pd.DataFrame({"case_id": [7], "model": [2], "irregularity_seed": [0]})
-    m = two_point.flange_instant_margins(tables, {7: pd.DataFrame(rows)}, table)
+    m = flange_replay.flange_instant_margins(tables, {7: pd.DataFrame(rows)}, table)
     assert list(m["t_s"]) == [0.1, 0.2] and set(m["wheel"]) == {"w1l"}
     inside, above = m.iloc[0], m.iloc[1]
     assert inside["zones"] == 2 and inside["to_two_zones_mm"] == 0.0 and not inside["joined"]

@@ -67,13 +67,13 @@ def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismi
     two-point contact is absent, the reason is the one the xfail above gives — in some instants both the
     throat and the root penetrate, joined through a hump lower than the approach."""
     from fragility.model_params import load_model_params
-    from fragility.validation import two_point
+    from fragility.validation import flange_replay
     from kernels.contact_tables import Assembly, build_tables
 
     vehicle = load_model_params("crh2", "crts2").vehicle
     tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]))
     t = seismic.table
-    m = two_point.flange_instant_margins(tables, seismic.histories, t)
+    m = flange_replay.flange_instant_margins(tables, seismic.histories, t)
     assert len(m) > 0
     for model in (2, 3, 4):
         sub = m[m["model"] == model]
@@ -92,9 +92,9 @@ def test_model2_compression_exceeds_model3_at_identical_flange_states(identical)
     and the median δ ratio lies within 10 % of 1/cos² θ at the median contact angle."""
     same = identical
     assert same["instants"] > 0
-    assert same["share_model2_larger"] == 1.0 and same["fn_ratio_range"][0] > 1.0
+    assert same["share_fn2_above_fn3"] == 1.0 and same["fn2_over_fn3_range"][0] > 1.0
     expected = 1.0 / np.cos(np.radians(same["angle_deg_median"])) ** 2
-    assert same["delta_ratio_median"] == pytest.approx(expected, rel=0.1)
+    assert same["delta2_over_delta3_median"] == pytest.approx(expected, rel=0.1)
 
 
 def test_stiffness_formula_matters_less_than_compression_rule_at_identical_flange_states(identical):

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from fragility.validation import metrics, two_point
+from fragility.validation import flange_replay, metrics
 from fragility.validation import seed_values as sv
 from fragility.validation.comparison import compare
 
@@ -198,16 +198,16 @@ def _verdict_reason(model: int, over, spike, t3, limits: dict) -> str:
 
 
 def two_point_analysis(runs, vehicle: dict) -> dict:
-    """How close case b's flange contacts came to two zones (:mod:`fragility.validation.two_point`)."""
+    """How close case b's flange contacts came to two zones and how Models 2–4 compare on the same poses (:mod:`fragility.validation.flange_replay`)."""
     from fragility.simulation import SimulationSettings
     from kernels.contact_tables import Assembly, build_tables
 
     tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]),
                           wheel_step_mm=SimulationSettings().wheel_step_mm)
     b = runs.table[runs.table["group"] == "b"]
-    margins = two_point.flange_instant_margins(tables, runs.histories, b)
-    same = two_point.compression_at_identical_states(tables, runs.histories, b)
-    zone_map = two_point.two_zone_map(tables)
+    margins = flange_replay.flange_instant_margins(tables, runs.histories, b)
+    same = flange_replay.compression_at_identical_states(tables, runs.histories, b)
+    zone_map = flange_replay.two_zone_map(tables)
     per_model = (margins.groupby("model").agg(instants=("zones", "size"), max_zones=("zones", "max"),
                                               joined_share=("joined", "mean"),
                                               approach_mm=("approach_mm", "median"),
@@ -216,10 +216,10 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
                  if len(margins) else margins)
     ratio = same["fn2_kN"] / same["fn3_kN"]
     nan = float("nan")
-    identical = {"instants": len(same), "share_model2_larger": float((ratio > 1.0).mean()) if len(same) else nan,
-                 "fn_ratio_median": float(ratio.median()) if len(same) else nan,
-                 "fn_ratio_range": [float(ratio.min()), float(ratio.max())] if len(same) else [nan, nan],
-                 "delta_ratio_median": float((same["delta2_mm"] / same["delta3_mm"]).median()) if len(same) else nan,
+    identical = {"instants": len(same), "share_fn2_above_fn3": float((ratio > 1.0).mean()) if len(same) else nan,
+                 "fn2_over_fn3_median": float(ratio.median()) if len(same) else nan,
+                 "fn2_over_fn3_range": [float(ratio.min()), float(ratio.max())] if len(same) else [nan, nan],
+                 "delta2_over_delta3_median": float((same["delta2_mm"] / same["delta3_mm"]).median()) if len(same) else nan,
                  "angle_deg_median": float(same["angle_deg"].median()) if len(same) else nan,
                  "angle_deg_range": ([float(same["angle_deg"].min()), float(same["angle_deg"].max())] if len(same)
                                      else [nan, nan])}
@@ -231,7 +231,7 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
                       "abs_delta23_max": float(d23.max()) if len(same) else nan,
                       "abs_delta34_max": float(d34.max()) if len(same) else nan,
                       "share_delta34_below_delta23": float((d34 < d23).mean()) if len(same) else nan})
-    return {"summary": two_point.summary(margins, zone_map), "per_model": per_model, "map": zone_map,
+    return {"summary": flange_replay.summary(margins, zone_map), "per_model": per_model, "map": zone_map,
             "identical_states": identical}
 
 
@@ -261,11 +261,11 @@ def _compression_note(fn: dict, two: dict | None) -> str:
     same = two["identical_states"] if two is not None else None
     if not same or not same["instants"]:
         return text
-    lo, hi = same["fn_ratio_range"]
+    lo, hi = same["fn2_over_fn3_range"]
     return (text + f" At identical states — the {same['instants']} recorded flange poses replayed under both rules in "
-            f"the NumPy twin — Model 2's flange F_N is the larger at {same['share_model2_larger']:.0%} of them, "
-            f"{lo:.2f}–{hi:.2f}× Model 3's (median {same['fn_ratio_median']:.2f}; δ ratio median "
-            f"{same['delta_ratio_median']:.2f} ≈ 1/cos²θ at the median contact angle {same['angle_deg_median']:.0f}°, "
+            f"the NumPy twin — Model 2's flange F_N is the larger at {same['share_fn2_above_fn3']:.0%} of them, "
+            f"{lo:.2f}–{hi:.2f}× Model 3's (median {same['fn2_over_fn3_median']:.2f}; δ ratio median "
+            f"{same['delta2_over_delta3_median']:.2f} ≈ 1/cos²θ at the median contact angle {same['angle_deg_median']:.0f}°, "
             f"range {same['angle_deg_range'][0]:.0f}–{same['angle_deg_range'][1]:.0f}°): the seed's mechanism "
             "(Eq. 4 against Eq. 3). In the dynamics the stiffer Model 2 contact just penetrates less, and the peaks, "
             "set by the wheelset's momentum, end up within a few per cent of each other.")

@@ -109,7 +109,7 @@ def _two_point_markdown(two) -> list[str]:
         lambda ys: ", ".join(f"{y:g}" for y in ys) if len(ys) else "none"))
     return ["## Two-point contact (case b): how close the flange contacts came", "",
             ("Every recorded instant where a wheel of the leading wheelset carries flange-region force, replayed "
-             "in the NumPy contact twin (fragility/validation/two_point.py): the approach (deepest vertical "
+             "in the NumPy contact twin (fragility/validation/flange_replay.py): the approach (deepest vertical "
              "penetration), the share of instants in which the tread-side and flange-root regions both penetrate "
              "but are joined into one zone (ΔZ < 0 between them: the hump of the gap lies below the approach), "
              "that hump's height above the deepest point, and the width of the zone on the wheel profile "
@@ -118,7 +118,21 @@ def _two_point_markdown(two) -> list[str]:
             ("Where two separate zones can exist at all (zero yaw, rail not displaced; left wheel): lateral "
              "displacements at which the wheel holds at least two zones, per wheelset roll, rail roll and "
              "approach, on a 0.05 mm grid from 6 to 12.5 mm."), "",
-            df_markdown(zone_map.round(4)), ""]
+            df_markdown(zone_map.round(4)), "",
+            "## Models 2–4 on identical flange poses (case b)", "",
+            ("The same recorded flange poses replayed under each model's rule in the NumPy twin (no dynamics "
+             "in between): the flange-zone normal force of Model 2 (δ = δz / cos θ, seed Eq. 4) against Model 3 "
+             "(δ = δn, Eq. 3), and the seed's Δ23 = F2/F3 − 1 and Δ34 = F3/F4 − 1 (Model 4: Hertz K, Eq. 8)."), "",
+            df_markdown(_identical_frame(two["identical_states"])), ""]
+
+
+def _identical_frame(same: dict):
+    import pandas as pd
+
+    def fmt(v):
+        return " – ".join(f"{x:.3g}" for x in v) if isinstance(v, list) else f"{v:.4g}"
+
+    return pd.DataFrame({"quantity": list(same), "value": [fmt(v) for v in same.values()]})
 
 
 def _flat(table3):

@@ -1,13 +1,16 @@
-"""Why (or whether) two-point contact appears: the two-zone approach windows of the profile pair,
-and how far the simulated flange contacts of case b stayed from them (seed §4.2.1, Fig. 15).
+"""Replays of case b's recorded flange-contact poses in the NumPy contact twin (seed §4.2.1,
+Figs. 15–18): why (or whether) two-point contact appears, and how Models 2–4 compare on the same
+pose.
 
-The kernel reports how many contacts a wheel held (``max_contacts``); this module says how close
-a wheel came to holding two. It replays, with the NumPy contact twin
-(:func:`kernels.contact_numpy.vertical_gaps`), the leading wheelset's recorded pose at every
-instant where one of its wheels carries flange-region force, and measures the distance from the
-present approach to the nearest approach window in which a second zone exists
-(:mod:`kernels.contact_zones`). A static map over lateral displacement, wheelset roll and rail
-roll shows where such windows exist at all. Pure NumPy and pandas; no Taichi.
+The kernel reports how many contacts a wheel held (``max_contacts``) and the peaks of the
+dynamics; this module rebuilds the leading wheelset's contact state from its recorded pose
+channels at every instant where one of its wheels carries flange-region force and asks the twin
+(:mod:`kernels.contact_numpy`) two things. How close was the wheel to a second zone: the distance
+from the present approach to the nearest approach window in which one exists
+(:mod:`kernels.contact_zones`), with a static map over lateral displacement, wheelset roll and
+rail roll of where such windows exist at all. And what each model's compression rule and
+stiffness formula give on that very pose, free of the dynamics that follow from them. Pure NumPy
+and pandas; no Taichi.
 """
 
 from __future__ import annotations
