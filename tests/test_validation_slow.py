@@ -1,10 +1,12 @@
 """Slow validation: the qualitative findings of the seed's §4.2 on case b (El Centro NS at PGA 0.3 g,
 300 km/h, Models 1–4, irregularity samples 0–3 of TB/T 3352-2014, 12 s each; the same cases as
-``fragility validate``). About 192 simulated case-seconds: 4–10 minutes on 2 cores.
+``fragility validate``). About 192 simulated case-seconds: 2–10 minutes on 2 cores.
 
-Run with ``pytest -m slow tests/test_validation_slow.py``. Two findings are not produced by the
-present physics; they are strict xfails whose reasons say why, so that a change that makes them
-hold shows up as an XPASS (and the marker must go).
+Run with ``pytest -m slow tests/test_validation_slow.py``. Three findings in their dynamic form
+(two-point contact, Model 2's flange force above Model 3's on every sample, |Δ34| well below |Δ23|
+in the wheel-force maxima) are not produced by the present physics; they are strict xfails whose
+reasons say why, so that a change that makes them hold shows up as an XPASS (and the marker must
+go). Their mechanisms are asserted on the recorded flange poses replayed in the NumPy twin.
 """
 
 import numpy as np
