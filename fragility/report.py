@@ -21,7 +21,6 @@ The data of every figure is computed here; :mod:`fragility.report_plots` only dr
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import tempfile
@@ -246,9 +245,9 @@ def contact_snapshots(settings, histories: dict) -> list[dict]:
     The recorded pose (wheelset and rails) is put into a state row and the static contact
     solution redone (kernels.contact.solve_static); profiles are placed as the kernels place them.
     """
-    from fragility.simulation import _model_setup
+    from fragility.simulation import _model_setup, leading_wheelset_state
     from kernels import contact, contact_numpy
-    from kernels.contact_tables import C, S, zero_states
+    from kernels.contact_tables import C, zero_states
 
     tables = _model_setup(settings)["tables"]
     models = sorted(histories)
@@ -258,22 +257,13 @@ def contact_snapshots(settings, histories: dict) -> list[dict]:
         h = histories[m]
         k = int(np.nanargmax(np.abs(h["fy_w1l"].to_numpy(float))))
         instants.append((float(h["t"].iloc[k]), float(h["fy_w1l"].iloc[k])))
-        for name in ("y", "z", "roll", "yaw", "rail_l_dy", "rail_l_dz", "rail_l_dgamma", "rail_r_dy", "rail_r_dz",
-                     "rail_r_dgamma"):
-            states[i, S[name]] = float(h[f"ws1_{name}"].iloc[k])
+        states[i] = leading_wheelset_state(h.iloc[k])
     sol = contact.solve_static(tables, states, np.asarray(models, np.int32))
-    asm = tables.assembly
-    xr, zr = tables.rail.x_mm * 1e-3, tables.rail.h_mm * 1e-3
     snaps = []
     for i, m in enumerate(models):
         for side in (0, 1):
             sigma = 1.0 if side == 0 else -1.0
-            k = "l" if side == 0 else "r"
-            g = asm.cant_rad + states[i, S[f"rail_{k}_dgamma"]]
-            rail_y = states[i, S[f"rail_{k}_dy"]] + sigma * (tables.rail_y0 + xr * math.cos(g) - zr * math.sin(g))
-            rail_z = states[i, S[f"rail_{k}_dz"]] + tables.rail_z0 + xr * math.sin(g) + zr * math.cos(g)
-            _, d, r, t = contact_numpy._wheel_samples(tables, side)
-            wy, wz, _, _ = contact_numpy._trace(states[i], tables, d, r, t)
+            rail_y, rail_z, wy, wz = contact_numpy.placed_profiles(tables, states[i], side)
             patches = []
             for j in range(int(sol["counts"][i, side])):
                 c = sol["contacts"][i, side, j]

@@ -212,6 +212,23 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
     return SimulationResult(table=table, histories=histories, static=res["static"])
 
 
+#: contact-state fields of the leading wheelset that a history records as ``ws1_<field>``
+#: (kernels.batch.HIST_CHANNELS): enough to redo its static contact solution at any recorded instant
+POSE_FIELDS = ("y", "z", "roll", "yaw", "rail_l_dy", "rail_l_dz", "rail_l_dgamma", "rail_r_dy", "rail_r_dz",
+               "rail_r_dgamma")
+
+
+def leading_wheelset_state(row) -> np.ndarray:
+    """The contact state (kernels.contact_tables.STATE_FIELDS; rates and speed zero) of the leading
+    wheelset at one recorded instant: ``row`` maps ``ws1_<field>`` channel names to values."""
+    from kernels.contact_tables import S, zero_states
+
+    state = zero_states(1)[0]
+    for name in POSE_FIELDS:
+        state[S[name]] = float(row[f"ws1_{name}"])
+    return state
+
+
 def peaks_table(res: dict, case_ids, wheel_load_N: float) -> pd.DataFrame:
     """Kernel peaks -> the results-schema columns (SI converted to kN / mm at this edge)."""
     from kernels import batch

@@ -320,3 +320,15 @@ def vertical_gaps(tab: ContactTables, state, side: int) -> tuple[np.ndarray, np.
     Y, Z, nY, nZ = _trace(state, tab, d, r, t)
     lam_v, _, _, _, in_v, _ = _penetrations(tab, frame, Y, Z, nY, nZ)
     return xw, np.where(in_v, -lam_v, np.inf)
+
+
+def placed_profiles(tab: ContactTables, state, side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rail profile and the wheel's contact trace (seed Eqs. 1–2) of one side in the track frame
+    (m), placed as the search places them: rail Y, rail Z, wheel Y, wheel Z."""
+    sigma, dY, dZ, cg, sg = _rail_frame(tab, state, side)
+    xr, zr = tab.rail.x_mm * 1e-3, tab.rail.h_mm * 1e-3
+    rail_y = dY + sigma * (tab.rail_y0 + xr * cg - zr * sg)
+    rail_z = dZ + tab.rail_z0 + xr * sg + zr * cg
+    _, d, r, t = _wheel_samples(tab, side)
+    wheel_y, wheel_z, _, _ = _trace(state, tab, d, r, t)
+    return rail_y, rail_z, wheel_y, wheel_z

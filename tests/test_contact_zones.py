@@ -81,6 +81,7 @@ def test_flange_instants_are_replayed_from_the_recorded_pose(tables):
     recorded), one above it a single joined zone whose hump lies below the approach."""
     import pandas as pd
 
+    from fragility.simulation import POSE_FIELDS
     from fragility.validation import flange_replay
 
     _, gap0 = contact_numpy.vertical_gaps(tables, _pose(tables, 0.0)[0], 0)
@@ -89,7 +90,7 @@ def test_flange_instants_are_replayed_from_the_recorded_pose(tables):
     for t, approach, fn in ((0.1, 0.5 * (lo + hi), 5e4), (0.2, hi + 2e-5, 6e4), (0.3, lo - 1e-6, 0.0)):
         st = _pose(tables, approach)[0]
         row = {"t": t, "fn_z2_w1l": fn, "fn_z2_w1r": 0.0}
-        row.update({ch: st[S[field]] for ch, field in flange_replay.POSE_CHANNELS.items()})
+        row.update({f"ws1_{field}": st[S[field]] for field in POSE_FIELDS})
         rows.append(row)
     table = pd.DataFrame({"case_id": [7], "model": [2], "irregularity_seed": [0]})
     m = flange_replay.flange_instant_margins(tables, {7: pd.DataFrame(rows)}, table)

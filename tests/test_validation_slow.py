@@ -70,10 +70,8 @@ def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismi
     throat and the root penetrate, joined through a hump lower than the approach."""
     from fragility.model_params import load_model_params
     from fragility.validation import flange_replay
-    from kernels.contact_tables import Assembly, build_tables
 
-    vehicle = load_model_params("crh2", "crts2").vehicle
-    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]))
+    tables = flange_replay.replay_tables(load_model_params("crh2", "crts2").vehicle)
     t = seismic.table
     m = flange_replay.flange_instant_margins(tables, seismic.histories, t)
     assert len(m) > 0

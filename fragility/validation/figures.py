@@ -5,7 +5,9 @@
    flange force (seed Fig. 16b,d);
 3. El Centro: Table 3 indices per model and sample against the limits (seed Table 3);
 4. the sine cases: ground displacement and the vertical / lateral force of the most loaded wheel
-   (seed Figs. 20–22).
+   (seed Figs. 20–22);
+5. El Centro: the contact state of the leading wheelset's wheel at Model 2's largest flange-region
+   force — profiles, patch and the vertical gap ΔZ along the wheel that forms the zones (seed Fig. 15).
 """
 
 from __future__ import annotations
@@ -111,4 +113,53 @@ def sine_figure(runs):
         ax2.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
+    return fig
+
+
+def flange_state_figure(runs, tables):
+    """Seed Fig. 15: the recorded pose of Model 2's largest flange-region force (leading wheelset, case b)
+    replayed in the NumPy twin: wheel and rail profiles with the Model 2 patches, and ΔZ along the wheel
+    profile (seed Eq. 5: the zones are its runs below zero)."""
+    from fragility.report_plots import new_figure, plot_contact_snapshot
+    from fragility.simulation import leading_wheelset_state
+    from kernels import contact_numpy
+
+    t, h = runs.table, runs.histories
+    best = None
+    for cid in _ids(t, "b", 2):
+        for side, wheel in enumerate(("w1l", "w1r")):
+            fn = h[cid][f"fn_z2_{wheel}"].to_numpy()
+            if len(fn) and (best is None or fn.max() > best[0]):
+                best = (float(fn.max()), cid, side, wheel, int(np.argmax(fn)))
+    fig, axes = new_figure("case_snapshot", 1, 2)
+    if best is None or best[0] <= 0.0:
+        return fig
+    _, cid, side, wheel, k = best
+    row = h[cid].iloc[k]
+    state = leading_wheelset_state(row)
+    sigma = 1.0 if side == 0 else -1.0
+    rail_y, rail_z, wheel_y, wheel_z = contact_numpy.placed_profiles(tables, state, side)
+    contacts = contact_numpy.search_wheel(tables, state, side, 2)
+    patches = [{"y": 1e3 * c["pos_y"], "z": 1e3 * c["pos_z"], "half_width": 1e3 * c["semi_axis_lateral"],
+                "angle": c["contact_angle"], "force_kN": 1e-3 * c["normal_force"]} for c in contacts]
+    centre = 1e3 * sigma * tables.rail_y0
+    snap = {"model": 2, "sigma": sigma, "rail_y": 1e3 * rail_y, "rail_z": 1e3 * rail_z, "wheel_y": 1e3 * wheel_y,
+            "wheel_z": 1e3 * wheel_z, "patches": patches, "ylim": (centre - 45.0, centre + 45.0), "zlim": (-35.0, 12.0)}
+    seed = int(t.loc[t["case_id"] == cid, "irregularity_seed"].iloc[0])
+    plot_contact_snapshot(axes[0, 0], snap, f"El Centro 0.3 g, sample {seed}, Model 2, wheel {wheel}, "
+                                            f"t = {float(row['t']):.3f} s: the largest flange-region F_N")
+    xw, gap = contact_numpy.vertical_gaps(tables, state, side)
+    ok = np.isfinite(gap)
+    ax = axes[0, 1]
+    ax.plot(1e3 * xw[ok], 1e6 * gap[ok], color="k", lw=1.2, label="ΔZ = −δz (seed Eq. 5)")
+    ax.fill_between(1e3 * xw[ok], 1e6 * gap[ok], 0.0, where=gap[ok] < 0.0, color="tab:red", alpha=0.35,
+                    label="penetration zone(s)")
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_ylim(-1.5e6 * max(-gap[ok].min(), 1e-5), 400.0)
+    ax.set_xlim(-45.0, 20.0)
+    ax.set_xlabel("wheel profile abscissa x (mm, − toward the flange)")
+    ax.set_ylabel("vertical gap ΔZ (µm)")
+    ax.set_title(f"{len(contacts)} zone(s) along the wheel: seed Fig. 15 shows two (tread and flange root)", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper right")
     return fig

@@ -18,18 +18,27 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from fragility.simulation import POSE_FIELDS, leading_wheelset_state
 from kernels import contact_numpy, contact_zones
 from kernels.contact_tables import S, zero_states
 
-#: the recorded pose of the leading wheelset (kernels.batch.HIST_CHANNELS) -> contact state fields
-POSE_CHANNELS = {"ws1_y": "y", "ws1_z": "z", "ws1_roll": "roll", "ws1_yaw": "yaw",
-                 "ws1_rail_l_dy": "rail_l_dy", "ws1_rail_l_dz": "rail_l_dz", "ws1_rail_l_dgamma": "rail_l_dgamma",
-                 "ws1_rail_r_dy": "rail_r_dy", "ws1_rail_r_dz": "rail_r_dz", "ws1_rail_r_dgamma": "rail_r_dgamma"}
+#: the history channels of the leading wheelset's recorded pose
+POSE_CHANNELS = tuple(f"ws1_{name}" for name in POSE_FIELDS)
 #: the static map: wheelset roll and rail roll (rad), lateral displacements (m), approaches (m)
 MAP_ROLLS = (-4e-3, 0.0, 4e-3)
 MAP_RAIL_ROLLS = (-1e-2, 0.0, 1e-2)
 MAP_Y = np.round(np.arange(6.0, 12.5001, 0.05), 2) * 1e-3
 MAP_APPROACHES = (5e-5, 1e-4, 2e-4)
+
+
+def replay_tables(vehicle: dict):
+    """The contact tables the simulator used (its wheel sampling, the vehicle's nominal radius), for
+    replays in the NumPy twin."""
+    from fragility.simulation import SimulationSettings
+    from kernels.contact_tables import Assembly, build_tables
+
+    return build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]),
+                        wheel_step_mm=SimulationSettings().wheel_step_mm)
 
 
 def _state(pose: dict):
@@ -74,7 +83,7 @@ def flange_instants(histories: dict, table: pd.DataFrame):
             continue
         for side, wheel in enumerate(("w1l", "w1r")):
             for _, r in h[h[f"fn_z2_{wheel}"] > 0.0].iterrows():
-                yield case, float(r["t"]), wheel, side, _state({field: r[ch] for ch, field in POSE_CHANNELS.items()})
+                yield case, float(r["t"]), wheel, side, leading_wheelset_state(r)
 
 
 def _key(case, t, wheel) -> dict:

@@ -199,11 +199,7 @@ def _verdict_reason(model: int, over, spike, t3, limits: dict) -> str:
 
 def two_point_analysis(runs, vehicle: dict) -> dict:
     """How close case b's flange contacts came to two zones and how Models 2–4 compare on the same poses (:mod:`fragility.validation.flange_replay`)."""
-    from fragility.simulation import SimulationSettings
-    from kernels.contact_tables import Assembly, build_tables
-
-    tables = build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]),
-                          wheel_step_mm=SimulationSettings().wheel_step_mm)
+    tables = flange_replay.replay_tables(vehicle)
     b = runs.table[runs.table["group"] == "b"]
     margins = flange_replay.flange_instant_margins(tables, runs.histories, b)
     same = flange_replay.compression_at_identical_states(tables, runs.histories, b)

@@ -160,6 +160,7 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
     from fragility.model_params import load_model_params
     from fragility.report_plots import save_figure
     from fragility.validation import figures
+    from fragility.validation.flange_replay import replay_tables
     from fragility.validation.quantities import compared_quantities
     from fragility.validation.stiffness import stiffness_rows
 
@@ -179,7 +180,8 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
         for stem, fig in (("fig_stiffness_tread", figures.stiffness_figure(runs)),
                           ("fig_flange_region", figures.flange_figure(runs)),
                           ("fig_table3", figures.table3_figure(runs, limits)),
-                          ("fig_sine_cases", figures.sine_figure(runs))):
+                          ("fig_sine_cases", figures.sine_figure(runs)),
+                          ("fig_flange_contact_state", figures.flange_state_figure(runs, replay_tables(params.vehicle)))):
             files += [p.name for p in save_figure(fig, tmp / stem, ("png",))]
         to_frame(result["rows"]).to_csv(tmp / "comparison.csv", index=False)
         files.append("comparison.csv")
