@@ -52,7 +52,8 @@ def test_flange_contact_occurs_and_model1_stays_single_point(seismic):
     "half of the flange-contact instants the R90 throat and the R14 root both penetrate, but the hump of the gap "
     "between them stands only ~10 um above the deepest point against 40-120 um of approach, so Delta Z < 0 runs "
     "through and seed Eq. 5 finds one zone ~16 mm wide (the LMA/CHN60 pair is conformal there; see "
-    "test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count and the validation report's two-point section)"))
+    "test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count and the validation report's "
+    "two-point section)"))
 def test_multipoint_contact_appears_during_flange_contact(seismic):
     """Seed §4.2.1, Fig. 15 (t = 3.80 s): during flange contact Model 2 holds two contact points (tread and
     flange root) where Model 1 holds one; Models 2–4 share the segment search (Table 1, seed Eq. 5)."""

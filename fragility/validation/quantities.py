@@ -198,11 +198,11 @@ def _verdict_reason(model: int, over, spike, t3, limits: dict) -> str:
 
 
 def two_point_analysis(runs, vehicle: dict) -> dict:
-    """How close case b's flange contacts came to two zones and how Models 2–4 compare on the same poses (:mod:`fragility.validation.flange_replay`)."""
+    """Case b's recorded flange poses replayed (:mod:`fragility.validation.flange_replay`): how close
+    they came to two zones, the two-zone map, and Models 2–4 on identical poses."""
     tables = flange_replay.replay_tables(vehicle)
     b = runs.table[runs.table["group"] == "b"]
     margins = flange_replay.flange_instant_margins(tables, runs.histories, b)
-    same = flange_replay.compression_at_identical_states(tables, runs.histories, b)
     zone_map = flange_replay.two_zone_map(tables)
     per_model = (margins.groupby("model").agg(instants=("zones", "size"), max_zones=("zones", "max"),
                                               joined_share=("joined", "mean"),
@@ -210,25 +210,28 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
                                               saddle_mm=("saddle_mm", "median"),
                                               zone_width_mm=("zone_width_mm", "median")).reset_index()
                  if len(margins) else margins)
-    ratio = same["fn2_kN"] / same["fn3_kN"]
-    nan = float("nan")
-    identical = {"instants": len(same), "share_fn2_above_fn3": float((ratio > 1.0).mean()) if len(same) else nan,
-                 "fn2_over_fn3_median": float(ratio.median()) if len(same) else nan,
-                 "fn2_over_fn3_range": [float(ratio.min()), float(ratio.max())] if len(same) else [nan, nan],
-                 "delta2_over_delta3_median": float((same["delta2_mm"] / same["delta3_mm"]).median()) if len(same) else nan,
-                 "angle_deg_median": float(same["angle_deg"].median()) if len(same) else nan,
-                 "angle_deg_range": ([float(same["angle_deg"].min()), float(same["angle_deg"].max())] if len(same)
-                                     else [nan, nan])}
-    # the seed's relative differences (§4.2.1) of the flange force on the same pose: Δ23 = F2/F3 − 1, Δ34 = F3/F4 − 1
-    d23 = (same["fn2_kN"] / same["fn3_kN"] - 1.0).abs()
-    d34 = (same["fn3_kN"] / same["fn4_kN"] - 1.0).abs()
-    identical.update({"abs_delta23_median": float(d23.median()) if len(same) else nan,
-                      "abs_delta34_median": float(d34.median()) if len(same) else nan,
-                      "abs_delta23_max": float(d23.max()) if len(same) else nan,
-                      "abs_delta34_max": float(d34.max()) if len(same) else nan,
-                      "share_delta34_below_delta23": float((d34 < d23).mean()) if len(same) else nan})
     return {"summary": flange_replay.summary(margins, zone_map), "per_model": per_model, "map": zone_map,
-            "identical_states": identical}
+            "identical_states": _identical_state_summary(
+                flange_replay.compression_at_identical_states(tables, runs.histories, b))}
+
+
+def _identical_state_summary(same) -> dict:
+    """Models 2–4 on the same poses, with the seed's relative differences (§4.2.1) of the flange
+    force: Δ23 = F2/F3 − 1, Δ34 = F3/F4 − 1."""
+    if not len(same):
+        return {"instants": 0}
+    ratio = same["fn2_kN"] / same["fn3_kN"]
+    d23 = (ratio - 1.0).abs()
+    d34 = (same["fn3_kN"] / same["fn4_kN"] - 1.0).abs()
+    return {"instants": len(same), "share_fn2_above_fn3": float((ratio > 1.0).mean()),
+            "fn2_over_fn3_median": float(ratio.median()),
+            "fn2_over_fn3_range": [float(ratio.min()), float(ratio.max())],
+            "delta2_over_delta3_median": float((same["delta2_mm"] / same["delta3_mm"]).median()),
+            "angle_deg_median": float(same["angle_deg"].median()),
+            "angle_deg_range": [float(same["angle_deg"].min()), float(same["angle_deg"].max())],
+            "abs_delta23_median": float(d23.median()), "abs_delta34_median": float(d34.median()),
+            "abs_delta23_max": float(d23.max()), "abs_delta34_max": float(d34.max()),
+            "share_delta34_below_delta23": float((d34 < d23).mean())}
 
 
 def _two_point_note(two: dict | None) -> str:
@@ -239,16 +242,16 @@ def _two_point_note(two: dict | None) -> str:
     n2 = s["instants_with_two_zones"]
     held = ("hold one zone each, as the kernel found" if n2 == 0 else
             f"hold one zone except {n2} (between the kernel's recorded steps or on a decimated sample)")
-    return (text + f" Replayed in the NumPy twin, the leading wheelset's {s['flange_instants']} recorded flange-contact "
-            f"instants {held}. In {s['instants_joined']} of them the tread-side (R90 throat) and flange-root (R14) "
-            f"regions both penetrate, but the hump of the gap between them stands only "
-            f"{s['joined_saddle_median_mm'] * 1e3:.0f} µm (median; at most {s['joined_saddle_max_mm'] * 1e3:.0f} µm) "
-            f"above the deepest point, below the approach of {s['approach_mm_range'][0] * 1e3:.0f}–"
-            f"{s['approach_mm_range'][1] * 1e3:.0f} µm: ΔZ < 0 runs through, and the segment search (seed Eq. 5) sees "
-            f"one zone {s['zone_width_median_mm']:.0f} mm wide (median). This LMA/CHN60 pair is conformal from throat "
-            f"to root. Separate zones exist only in narrow windows: at zero yaw in {s['map_poses_with_two_zones']} of "
-            f"{s['map_poses']} (roll, rail roll, approach) poses of the map, none wider than "
-            f"{s['map_widest_mm']:.2f} mm of lateral displacement.")
+    return (text + " Replayed in the NumPy twin, the leading wheelset's "
+            f"{s['flange_instants']} recorded flange-contact instants {held}. In {s['instants_joined']} of them the "
+            "tread-side (R90 throat) and flange-root (R14) regions both penetrate, but the hump of the gap between "
+            f"them stands only {s['joined_saddle_median_mm'] * 1e3:.0f} µm (median; at most "
+            f"{s['joined_saddle_max_mm'] * 1e3:.0f} µm) above the deepest point, below the approach of "
+            f"{s['approach_mm_range'][0] * 1e3:.0f}–{s['approach_mm_range'][1] * 1e3:.0f} µm: ΔZ < 0 runs through, "
+            f"and the segment search (seed Eq. 5) sees one zone {s['zone_width_median_mm']:.0f} mm wide (median). "
+            "This LMA/CHN60 pair is conformal from throat to root. Separate zones exist only in narrow windows: at "
+            f"zero yaw in {s['map_poses_with_two_zones']} of {s['map_poses']} (roll, rail roll, approach) poses of "
+            f"the map, none wider than {s['map_widest_mm']:.2f} mm of lateral displacement.")
 
 
 def _compression_note(fn: dict, two: dict | None) -> str:
@@ -258,13 +261,14 @@ def _compression_note(fn: dict, two: dict | None) -> str:
     if not same or not same["instants"]:
         return text
     lo, hi = same["fn2_over_fn3_range"]
-    return (text + f" At identical states — the {same['instants']} recorded flange poses replayed under both rules in "
-            f"the NumPy twin — Model 2's flange F_N is the larger at {same['share_fn2_above_fn3']:.0%} of them, "
-            f"{lo:.2f}–{hi:.2f}× Model 3's (median {same['fn2_over_fn3_median']:.2f}; δ ratio median "
-            f"{same['delta2_over_delta3_median']:.2f} ≈ 1/cos²θ at the median contact angle {same['angle_deg_median']:.0f}°, "
-            f"range {same['angle_deg_range'][0]:.0f}–{same['angle_deg_range'][1]:.0f}°): the seed's mechanism "
-            "(Eq. 4 against Eq. 3). In the dynamics the stiffer Model 2 contact just penetrates less, and the peaks, "
-            "set by the wheelset's momentum, end up within a few per cent of each other.")
+    return (text + f" At identical states — the {same['instants']} recorded flange poses replayed under "
+            f"both rules in the NumPy twin — Model 2's flange F_N is the larger at "
+            f"{same['share_fn2_above_fn3']:.0%} of them, {lo:.2f}–{hi:.2f}× Model 3's (median "
+            f"{same['fn2_over_fn3_median']:.2f}; δ ratio median {same['delta2_over_delta3_median']:.2f} ≈ 1/cos²θ at "
+            f"the median contact angle {same['angle_deg_median']:.0f}°, range {same['angle_deg_range'][0]:.0f}–"
+            f"{same['angle_deg_range'][1]:.0f}°): the seed's mechanism (Eq. 4 against Eq. 3). In the dynamics the "
+            "stiffer Model 2 contact just penetrates less, and the peaks, set by the wheelset's momentum, end up "
+            "within a few per cent of each other.")
 
 
 def findings_rows(runs, two: dict | None = None) -> list:

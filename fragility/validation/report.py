@@ -122,7 +122,8 @@ def _two_point_markdown(two) -> list[str]:
             "## Models 2–4 on identical flange poses (case b)", "",
             ("The same recorded flange poses replayed under each model's rule in the NumPy twin (no dynamics "
              "in between): the flange-zone normal force of Model 2 (δ = δz / cos θ, seed Eq. 4) against Model 3 "
-             "(δ = δn, Eq. 3), and the seed's Δ23 = F2/F3 − 1 and Δ34 = F3/F4 − 1 (Model 4: Hertz K, Eq. 8)."), "",
+             "(δ = δn, Eq. 3), and the seed's Δ23 = F2/F3 − 1 and Δ34 = F3/F4 − 1 (Model 4: Hertz K, "
+             "Eq. 8)."), "",
             df_markdown(_identical_frame(two["identical_states"])), ""]
 
 
@@ -181,7 +182,8 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
                           ("fig_flange_region", figures.flange_figure(runs)),
                           ("fig_table3", figures.table3_figure(runs, limits)),
                           ("fig_sine_cases", figures.sine_figure(runs)),
-                          ("fig_flange_contact_state", figures.flange_state_figure(runs, replay_tables(params.vehicle)))):
+                          ("fig_flange_contact_state",
+                           figures.flange_state_figure(runs, replay_tables(params.vehicle)))):
             files += [p.name for p in save_figure(fig, tmp / stem, ("png",))]
         to_frame(result["rows"]).to_csv(tmp / "comparison.csv", index=False)
         files.append("comparison.csv")
