@@ -18,9 +18,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from fragility.simulation import POSE_FIELDS, leading_wheelset_state
+from fragility.simulation import POSE_FIELDS, SimulationSettings, leading_wheelset_state
 from kernels import contact_numpy, contact_zones
-from kernels.contact_tables import S, zero_states
+from kernels.contact_tables import Assembly, S, build_tables, zero_states
 
 #: the history channels of the leading wheelset's recorded pose
 POSE_CHANNELS = tuple(f"ws1_{name}" for name in POSE_FIELDS)
@@ -33,10 +33,7 @@ MAP_APPROACHES = (5e-5, 1e-4, 2e-4)
 
 def replay_tables(vehicle: dict):
     """The contact tables the simulator used (its wheel sampling, the vehicle's nominal radius), for
-    replays in the NumPy twin."""
-    from fragility.simulation import SimulationSettings
-    from kernels.contact_tables import Assembly, build_tables
-
+    replays in the NumPy twin (the spin radius, which only the creep forces use, left at its default)."""
     return build_tables(assembly=Assembly(nominal_radius_m=vehicle["nominal_radius_m"]),
                         wheel_step_mm=SimulationSettings().wheel_step_mm)
 
