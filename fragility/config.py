@@ -460,17 +460,60 @@ def _simulation(table: dict, problems: _Problems) -> SimulationConfig | None:
     return None if None in s.values() else SimulationConfig(**s)
 
 
-def _record_file(entry, where: str, base_dir: Path, problems: _Problems) -> RecordFile | None:
+_GLOB_CHARS = frozenset("*?[")
+
+
+def _matching_paths(text: str, base_dir: Path, where: str, problems: _Problems) -> tuple[list[Path], bool] | None:
+    """(files, expanded): one file, every file of a folder, or the files a glob matches (sorted).
+
+    Hidden files (".name") in a folder are skipped; a glob may use ``**`` for sub-folders.
+    """
+    import glob
+
+    path = Path(text).expanduser()
+    if not path.is_absolute():
+        path = base_dir / path
+    if _GLOB_CHARS & set(text):
+        pattern = str(path) if Path(text).expanduser().is_absolute() else f"{glob.escape(str(base_dir))}/{text}"
+        found = sorted(Path(p) for p in glob.glob(pattern, recursive=True) if Path(p).is_file())
+        if not found:
+            problems.add(where, f"no record file matches {text!r} (in {base_dir})")
+            return None
+        return found, True
+    if path.is_dir():
+        found = sorted(p for p in path.iterdir() if p.is_file() and not p.name.startswith("."))
+        if not found:
+            problems.add(where, f"record folder holds no files: {path}")
+            return None
+        return found, True
+    if not path.is_file():
+        problems.add(where, f"record file not found: {path}")
+        return None
+    return [path], False
+
+
+def _check_readable(path: Path, dt_s, units, where: str, problems: _Problems) -> bool:
+    """Read the record now, so that a bad file among many is reported before anything runs."""
+    from fragility.records.io import read_record
+
+    try:
+        read_record(path, dt_s=dt_s, units=units)
+    except UserInputError as exc:
+        problems.add(where, str(exc))
+        return False
+    return True
+
+
+def _record_files(entry, where: str, base_dir: Path, problems: _Problems) -> list[tuple[Path, dict, bool]] | None:
+    """(file, its settings, expanded) for one ``files`` entry: a path, a folder or a glob.
+
+    Files a folder or glob names are each read here (every problem reported at once); a single
+    named file is read with the other records before the run.
+    """
     from fragility.records.units import canonical_units
 
     spec = _read_table({"path": entry} if isinstance(entry, str) else entry, where, _FILE_FIELDS, problems)
     if spec["path"] is None:
-        return None
-    path = Path(spec["path"]).expanduser()
-    if not path.is_absolute():
-        path = base_dir / path
-    if not path.is_file():
-        problems.add(where, f"record file not found: {path}")
         return None
     if spec["dt_s"] is not None and not _check_positive(spec["dt_s"], _join(where, "dt_s"), problems):
         return None
@@ -480,9 +523,36 @@ def _record_file(entry, where: str, base_dir: Path, problems: _Problems) -> Reco
         except UserInputError as exc:
             problems.add(_join(where, "units"), str(exc).split(": ", 1)[-1])
             return None
-    name = spec["name"] or path.stem
-    return RecordFile(path=str(path.resolve()), name=name, sha256=_file_sha256(path), dt_s=spec["dt_s"],
-                      units=spec["units"])
+    matched = _matching_paths(spec["path"], base_dir, where, problems)
+    if matched is None:
+        return None
+    paths, expanded = matched
+    if expanded and spec["name"] is not None:
+        problems.add(_join(where, "name"), f"names one record but {spec['path']!r} names a folder or glob "
+                                           f"({len(paths)} files); leave name out, each file is named after itself")
+        return None
+    if expanded and not all([_check_readable(p, spec["dt_s"], spec["units"], where, problems) for p in paths]):
+        return None
+    return [(p, spec, expanded) for p in paths]
+
+
+def _name_record_files(matches: list[tuple[int, Path, dict, bool]], problems: _Problems) -> list[RecordFile] | None:
+    """RecordFiles from (entry index, file, settings, expanded), named by ``name`` or the file's
+    stem; files from folders/globs whose stems collide (``X.NS``, ``X.EW``) keep their whole name."""
+    stems = [path.stem for _, path, _, expanded in matches if expanded]
+    seen: dict[Path, int] = {}
+    out = []
+    for i, path, spec, expanded in matches:
+        resolved = path.resolve()
+        if resolved in seen:
+            problems.add(f"ground_motions.files[{i}]",
+                         f"{path} is already given by ground_motions.files[{seen[resolved]}]")
+            return None
+        seen[resolved] = i
+        name = spec["name"] or (path.name if expanded and stems.count(path.stem) > 1 else path.stem)
+        out.append(RecordFile(path=str(resolved), name=name, sha256=_file_sha256(path), dt_s=spec["dt_s"],
+                              units=spec["units"]))
+    return out
 
 
 def _synthetic_set(entry: dict, where: str, problems: _Problems) -> SyntheticSet | None:
@@ -538,11 +608,14 @@ def _ground_motions(table: dict, base_dir: Path, problems: _Problems) -> GroundM
                          f"give your own under ground_motions.files)")
         else:
             records.append(name)
-    files = [_record_file(entry, f"ground_motions.files[{i}]", base_dir, problems)
-             for i, entry in enumerate(g["files"] or ())]
+    matches = [_record_files(entry, f"ground_motions.files[{i}]", base_dir, problems)
+               for i, entry in enumerate(g["files"] or ())]
     synthetic = [_synthetic_set(entry, f"ground_motions.synthetic[{i}]", problems)
                  for i, entry in enumerate(g["synthetic"] or ())]
-    if len(problems.lines) > n_before or None in g.values() or None in files or None in synthetic:
+    if len(problems.lines) > n_before or None in g.values() or None in matches or None in synthetic:
+        return None
+    files = _name_record_files([(i, *m) for i, entry in enumerate(matches) for m in entry], problems)
+    if files is None:
         return None
     if not (records or files or synthetic):
         problems.add("ground_motions", "no records: give shipped names (records), record files (files) "

@@ -14,12 +14,16 @@ _UNITS = ("g", "m/s2", "cm/s2")
 
 def _add_record_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("record", metavar="NAME|FILE",
-                        help="a shipped record name (see `fragility records list`) or a record file "
-                             "(PEER .AT2, two-column time/acc, one-column acc with --dt)")
+                        help="a shipped record name (see `fragility records list`) or a record file, format "
+                             "found from its content: PEER .AT2, K-NET/KiK-net ASCII, COSMOS V2, CSMIP .V2, "
+                             "two-column time/acc or one-column acc text (any encoding and line ending)")
     parser.add_argument("--dt", type=float, default=None, metavar="S",
-                        help="time step in s (needed for one-column files)")
+                        help="time step in s (needed for one-column files whose header does not state it)")
     parser.add_argument("--units", choices=_UNITS, default=None,
-                        help="acceleration units of a plain-text file (AT2 files carry their own)")
+                        help="acceleration units of a plain-text file whose header does not state them "
+                             "(AT2, K-NET, COSMOS and CSMIP files carry their own)")
+    parser.add_argument("--channel", type=int, default=None, metavar="N",
+                        help="which acceleration record (1 = first) of a COSMOS or CSMIP file that holds several")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub.required = True
     p_list = sub.add_parser("list", help="list the shipped records")
     p_list.add_argument("--json", action="store_true", help="one JSON object on stdout")
-    p_show = sub.add_parser("show", help="npts, dt, duration, PGA and metadata of one record")
+    p_show = sub.add_parser("show", help="format, npts, dt, duration, PGA, header facts and metadata of one record")
     _add_record_arguments(p_show)
     p_show.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p_spec = sub.add_parser("spectrum", help="elastic response spectrum (PSA, PSV, SD) of one record")
@@ -61,7 +65,11 @@ def _run_list(args) -> int:
 def _load(args):
     from fragility.records.io import load_record
 
-    return load_record(args.record, dt_s=args.dt, units=args.units)
+    from fragility.errors import UserInputError
+
+    if args.channel is not None and args.channel < 1:
+        raise UserInputError(f"--channel must be 1 or more, got {args.channel}")
+    return load_record(args.record, dt_s=args.dt, units=args.units, channel=args.channel)
 
 
 def _run_show(args) -> int:
@@ -71,12 +79,17 @@ def _run_show(args) -> int:
     if args.json:
         print_json(summary)
         return 0
-    for key in ("name", "npts", "dt_s", "duration_s", "pga_g", "t_pga_s", "units", "source"):
-        value = summary[key]
-        print(f"{key:<11s} {value:.6g}" if isinstance(value, float) else f"{key:<11s} {value}")
+    for key in ("name", "format", "npts", "dt_s", "duration_s", "pga_g", "t_pga_s", "units", "source"):
+        _print_row(key, summary[key])
+    for key, value in summary["header"].items():
+        _print_row(f"header.{key}", value)
     for key, value in summary["metadata"].items():
-        print(f"{key:<11s} {value}")
+        _print_row(key, value)
     return 0
+
+
+def _print_row(key: str, value) -> None:
+    print(f"{key:<14s} {value:.6g}" if isinstance(value, float) else f"{key:<14s} {value}")
 
 
 def _parse_periods(text: str):

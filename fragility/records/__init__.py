@@ -4,8 +4,17 @@ Modules, in the order data flows through them:
 
 - :mod:`~fragility.records.units`            g, m/s², cm/s² ↔ SI
 - :mod:`~fragility.records.record`           :class:`Record`, the frozen in-memory record
-- :mod:`~fragility.records.io`               PEER AT2 / two-column / one-column readers, AT2 writer,
-                                             :func:`load_record` (shipped name or file)
+- :mod:`~fragility.records.textfile`         bytes -> lines: any encoding, any line ending
+- :mod:`~fragility.records.numeric`          free-format and Fortran fixed-width numbers
+- :mod:`~fragility.records.header_hints`     units / dt / NPTS stated in a free-text header
+- :mod:`~fragility.records.peer`             PEER .AT2 (NGA-West2, NGA-West1, Pacific Engineering), AT2 writer
+- :mod:`~fragility.records.knet`             K-NET / KiK-net ASCII (NIED)
+- :mod:`~fragility.records.cosmos`           COSMOS Volume 2 (format v1.20)
+- :mod:`~fragility.records.csmip`            CSMIP / CDMG corrected .V2
+- :mod:`~fragility.records.plain`            two-column (time, acc) and one-column text
+- :mod:`~fragility.records.detect`           format detection by content
+- :mod:`~fragility.records.io`               :func:`read_record` (any format), :func:`load_record`
+                                             (shipped name or file)
 - :mod:`~fragility.records.processing`       baseline correction, band-pass, scaling, resampling, PGA/PGV
 - :mod:`~fragility.records.spectra`          Nigam–Jennings SDOF response and response spectra
 - :mod:`~fragility.records.design_spectrum`  GB 50111-2006 design spectrum (tables in ``data/``)

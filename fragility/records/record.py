@@ -30,6 +30,10 @@ class Record:
     units : str       the units the values were given in ("g", "m/s2", "cm/s2")
     source : str      file path (or "synthetic: ...") the record came from
     metadata : dict   event, station, component, ... where known (read-only mapping)
+    file_format : str the file format it was read from ("at2", "knet", "cosmos", "csmip",
+                      "two-column", "one-column"; "" when not read from a file)
+    header : dict     what the reader took from the file's header: units as written, dt_s,
+                      npts, station, component, event, layout, ... (read-only, JSON-ready)
     """
 
     name: str
@@ -38,6 +42,8 @@ class Record:
     units: str = "m/s2"
     source: str = ""
     metadata: Mapping[str, str] = field(default_factory=dict)
+    file_format: str = ""
+    header: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self):
         acc = _frozen_array(self.acc_mps2)
@@ -53,6 +59,7 @@ class Record:
         object.__setattr__(self, "dt_s", dt)
         object.__setattr__(self, "units", canonical_units(self.units, self.source or self.name))
         object.__setattr__(self, "metadata", MappingProxyType(dict(self.metadata)))
+        object.__setattr__(self, "header", MappingProxyType(dict(self.header)))
 
     # -- derived quantities (cheap, computed on demand) ------------------------------------
     @property
@@ -92,6 +99,7 @@ class Record:
             name=self.name + (f" [{note}]" if note else ""),
             dt_s=self.dt_s if dt_s is None else dt_s,
             acc_mps2=acc_mps2, units=self.units, source=self.source, metadata=self.metadata,
+            file_format=self.file_format, header=self.header,
         )
 
     def summary(self) -> dict:
@@ -99,5 +107,6 @@ class Record:
         return {
             "name": self.name, "npts": self.npts, "dt_s": self.dt_s, "duration_s": self.duration_s,
             "pga_g": self.pga_g, "pga_mps2": self.pga_mps2, "t_pga_s": self.t_pga_s,
-            "units": self.units, "source": self.source, "metadata": dict(self.metadata),
+            "units": self.units, "source": self.source, "format": self.file_format or None,
+            "header": dict(self.header), "metadata": dict(self.metadata),
         }

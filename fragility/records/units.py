@@ -20,7 +20,10 @@ _ALIASES = {
     "m/s2": "m/s2", "m/s^2": "m/s2", "m/s²": "m/s2", "m/sec2": "m/s2", "m/sec^2": "m/s2", "mps2": "m/s2",
     "cm/s2": "cm/s2", "cm/s^2": "cm/s2", "cm/s²": "cm/s2", "cm/sec2": "cm/s2", "cm/sec^2": "cm/s2",
     "cm/s/s": "cm/s2", "cm/sec/sec": "cm/s2", "m/s/s": "m/s2", "m/sec/sec": "m/s2",
-    "gal": "cm/s2", "gals": "cm/s2",
+    "gal": "cm/s2", "gals": "cm/s2", "galileo": "cm/s2",
+    "m/s**2": "m/s2", "m/sec**2": "m/s2", "ms-2": "m/s2", "ms^-2": "m/s2", "m·s-2": "m/s2", "m·s^-2": "m/s2",
+    "cm/s**2": "cm/s2", "cm/sec**2": "cm/s2", "cms-2": "cm/s2", "cms^-2": "cm/s2", "cm·s-2": "cm/s2",
+    "cm·s^-2": "cm/s2", "cms2": "cm/s2", "cmps2": "cm/s2",
 }
 
 
