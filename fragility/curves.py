@@ -35,6 +35,9 @@ import pandas as pd
 from scipy import optimize, special, stats
 
 from fragility.errors import UserInputError
+from fragility.stats.bootstrap import group_codes, group_weights
+from fragility.stats.firth import fit_firth, separation_bracket
+from fragility.stats.fitbase import FitBase
 
 _LOG_2PI_HALF = 0.5 * np.log(2.0 * np.pi)
 
@@ -240,13 +243,15 @@ def validate_counts(im, n, k, source="counts"):
     return im, n, k
 
 
-class LognormalFragility:
-    """Fit P(exceed | IM) = Phi(ln(IM/theta)/beta) to exceedance data.
+class LognormalFragility(FitBase):
+    """Fit P(exceed | IM) = Phi(ln(IM/theta)/beta) to exceedance counts per stripe.
 
     Parameters
     ----------
-    method : "auto" | "mle" | "probit"
-        estimator (see the module docstring); "auto" picks "mle" for multiple-stripe data.
+    method : "auto" | "mle" | "probit" | "firth"
+        estimator (see the module docstring); "auto" picks "mle" for multiple-stripe data;
+        "firth" maximises the Jeffreys-penalised likelihood (:mod:`fragility.stats.firth`),
+        which stays finite when safe and unsafe cases separate.
     n_bootstrap : int
         number of bootstrap resamples for confidence intervals and bands (0: none).
     ci_level : float
@@ -256,18 +261,14 @@ class LognormalFragility:
         group resamples (paired bootstrap across models).
     tol, max_iter : convergence tolerance and iteration limit of the optimiser.
 
-    Fitted attributes: ``identifiable_``, ``reason_``, ``theta_``, ``beta_``, ``theta_se_``,
-    ``beta_se_``, ``cov_`` (of ln theta and beta), ``intercept_``, ``slope_``, ``loglik_``,
-    ``n_iter_``, ``converged_``, ``method_``, ``design_``, ``stripes_`` (im, n, k per level),
-    ``gof_chi2_``, ``gof_dof_``, ``gof_p_``, ``ci_``, ``bootstrap_`` (B x 2: theta*, beta*;
-    NaN where a resample had no finite fit), ``n_bootstrap_ok_``.
+    Fitted attributes: those of :class:`fragility.stats.fitbase.FitBase`, plus ``method_``
+    (the estimator used), ``theta_bracket_`` (what the stripes alone say about theta where no
+    MLE exists: :func:`fragility.stats.firth.separation_bracket`).
     """
 
     def __init__(self, method="auto", n_bootstrap=0, ci_level=0.90, random_state=None, tol=1e-10, max_iter=200):
+        super().__init__(n_bootstrap=n_bootstrap, ci_level=ci_level, random_state=random_state)
         self.method = method
-        self.n_bootstrap = n_bootstrap
-        self.ci_level = ci_level
-        self.random_state = random_state
         self.tol = tol
         self.max_iter = max_iter
 
@@ -280,10 +281,8 @@ class LognormalFragility:
         paired models resample alike. Without groups, single cases are resampled (rows with
         n = 1) or cases within each row (count data).
         """
-        if self.method not in ("auto", "mle", "probit"):
-            raise ValueError(f"method must be 'auto', 'mle' or 'probit', not {self.method!r}")
-        if not 0.0 < float(self.ci_level) < 1.0:
-            raise ValueError("ci_level must lie in (0, 1)")
+        if self.method not in ("auto", "mle", "probit", "firth"):
+            raise ValueError(f"method must be 'auto', 'mle', 'probit' or 'firth', not {self.method!r}")
         im = np.asarray(im, float).reshape(-1)
         y = np.asarray(y, float).reshape(-1)
         n = np.ones_like(y) if n is None else np.asarray(n, float).reshape(-1)
@@ -293,22 +292,24 @@ class LognormalFragility:
         xu, level = np.unique(x, return_inverse=True)
         nu = np.bincount(level, weights=n, minlength=len(xu))
         ku = np.bincount(level, weights=y, minlength=len(xu))
-        self.stripes_ = pd.DataFrame({"im": np.exp(xu), "n": nu.astype(int), "k": ku.astype(int)})
-        self.n_cases_ = int(nu.sum())
-        self.n_exceed_ = int(ku.sum())
-        self.design_ = "multiple-stripe" if len(xu) and self.n_cases_ >= 2 * len(xu) else "cloud"
+        self._reset(pd.DataFrame({"im": np.exp(xu), "n": nu.astype(int), "k": ku.astype(int)}))
         self.method_ = self.method if self.method != "auto" else ("mle" if self.design_ == "multiple-stripe" else "probit")
-        self._reset()
+        self.theta_bracket_ = separation_bracket(np.exp(xu), nu, ku) if len(xu) else (float("nan"), float("nan"))
         reason = str(check_identifiable(xu, nu, ku)) if len(xu) else "no cases"
+        if self.method_ == "firth" and reason.startswith(("perfect separation", "exceedance decreases")):
+            reason = ""  # the penalised estimate exists under separation
         if reason:
             self.reason_ = reason
             return self
         a0, b0 = start_values(xu, nu, ku)
         if self.method_ == "mle":
             a, b, it, conv = mle_direct(xu, nu, ku, a0, b0, tol=self.tol, max_iter=self.max_iter)
+        elif self.method_ == "firth":
+            a, b, conv, _ = (v[0] for v in fit_firth(xu, nu[None], ku[None], [a0, min(b0, 1.0 / 0.05)]))
+            it = 0
         else:
             a, b, it, conv = (v[0] for v in irls_probit(xu, nu[None], ku[None], a0, b0, self.tol, self.max_iter))
-        self.n_iter_, self.converged_ = int(it), bool(conv)
+        self.n_iter_ = int(it)
         if not conv or not np.isfinite(a) or not np.isfinite(b) or b <= 0:
             self.reason_ = "the likelihood maximisation did not converge to a finite estimate"
             return self
@@ -320,151 +321,54 @@ class LognormalFragility:
         if not np.all(np.isfinite(cov_ab)) or np.linalg.eigvalsh(info).min() <= 0:
             self.reason_ = "the observed information is singular at the estimate"
             return self
-        self.identifiable_, self.reason_ = True, None
-        self.intercept_, self.slope_ = float(a), float(b)
-        self.theta_, self.beta_ = float(np.exp(-a / b)), float(1.0 / b)
         # delta method: (ln theta, beta) = (-a/b, 1/b)
         jac = np.array([[-1.0 / b, a / b**2], [0.0, -1.0 / b**2]])
-        self.cov_ = jac @ cov_ab @ jac.T
-        self.theta_se_ = self.theta_ * float(np.sqrt(self.cov_[0, 0]))
-        self.beta_se_ = float(np.sqrt(self.cov_[1, 1]))
-        eta = a + b * xu
-        self.loglik_ = float(_loglik(eta, nu, ku))
-        mu = special.ndtr(eta)
-        if self.design_ == "multiple-stripe" and len(xu) > 2:
-            self.gof_chi2_ = float(np.sum((ku - nu * mu) ** 2 / (nu * mu * (1.0 - mu))))
-            self.gof_dof_ = len(xu) - 2
-            self.gof_p_ = float(stats.chi2.sf(self.gof_chi2_, self.gof_dof_))
-        z = stats.norm.ppf(0.5 + 0.5 * self.ci_level)
-        se_ln_theta = np.sqrt(self.cov_[0, 0])
-        self.ci_ = {
-            "level": float(self.ci_level),
-            "theta_wald": [float(self.theta_ * np.exp(-z * se_ln_theta)), float(self.theta_ * np.exp(z * se_ln_theta))],
-            "beta_wald": [float(self.beta_ * np.exp(-z * self.beta_se_ / self.beta_)),
-                          float(self.beta_ * np.exp(z * self.beta_se_ / self.beta_))],
-            "theta_bootstrap": [np.nan, np.nan],
-            "beta_bootstrap": [np.nan, np.nan],
-            "n_bootstrap": int(self.n_bootstrap),
-            "n_bootstrap_ok": 0,
-        }
+        self._set_estimate(np.exp(-a / b), 1.0 / b, jac @ cov_ab @ jac.T, converged=conv)
+        self.intercept_, self.slope_ = float(a), float(b)
+        self.loglik_ = float(_loglik(a + b * xu, nu, ku))
         if self.n_bootstrap:
             self._bootstrap(x, level, n, y, xu, nu, ku, groups, group_levels)
         return self
 
-    def _reset(self):
-        nan = float("nan")
-        self.identifiable_, self.reason_ = False, None
-        self.theta_ = self.beta_ = self.theta_se_ = self.beta_se_ = nan
-        self.intercept_ = self.slope_ = self.loglik_ = nan
-        self.cov_ = np.full((2, 2), nan)
-        self.n_iter_, self.converged_ = 0, False
-        self.gof_chi2_, self.gof_dof_, self.gof_p_ = nan, 0, nan
-        self.ci_ = {"level": float(self.ci_level), "theta_wald": [nan, nan], "beta_wald": [nan, nan],
-                    "theta_bootstrap": [nan, nan], "beta_bootstrap": [nan, nan],
-                    "n_bootstrap": int(self.n_bootstrap), "n_bootstrap_ok": 0}
-        self.bootstrap_ = np.full((0, 2), nan)
-        self.n_bootstrap_ok_ = 0
-
     def _bootstrap(self, x, level, n, y, xu, nu, ku, groups, group_levels):
-        rng = np.random.default_rng(self.random_state)
         n_boot = int(self.n_bootstrap)
         if groups is None and np.any(n != 1):
             # count data: resample the cases within each IM level
+            rng = np.random.default_rng(self.random_state)
             nb = np.broadcast_to(nu, (n_boot, len(xu))).astype(float)
             kb = rng.binomial(nu.astype(int), ku / nu, size=(n_boot, len(xu))).astype(float)
         else:
             if groups is None:
                 codes, n_groups = np.arange(len(x)), len(x)
             else:
-                groups = np.asarray(groups).reshape(-1)
-                levels = pd.unique(groups) if group_levels is None else np.asarray(group_levels)
-                codes = pd.Index(levels).get_indexer(groups)
-                if np.any(codes < 0):
-                    raise ValueError("every group must be listed in group_levels")
-                n_groups = len(levels)
+                codes, n_groups = group_codes(groups, group_levels)
             n_gu = np.zeros((n_groups, len(xu)))
             k_gu = np.zeros((n_groups, len(xu)))
             np.add.at(n_gu, (codes, level), n)
             np.add.at(k_gu, (codes, level), y)
-            weights = rng.multinomial(n_groups, np.full(n_groups, 1.0 / n_groups), size=n_boot).astype(float)
+            weights = group_weights(n_groups, n_boot, self.random_state)
             nb, kb = weights @ n_gu, weights @ k_gu
-        ok = check_identifiable(xu, nb, kb) == ""
         theta_b = np.full(n_boot, np.nan)
         beta_b = np.full(n_boot, np.nan)
+        if self.method_ == "firth":
+            ok = (kb.sum(1) > 0) & (kb.sum(1) < nb.sum(1)) & ((nb > 0).sum(1) >= 2)
+            if ok.any():
+                a, b, conv, _ = fit_firth(xu, nb[ok], kb[ok], np.tile([self.intercept_, self.slope_], (ok.sum(), 1)))
+        else:
+            ok = check_identifiable(xu, nb, kb) == ""
+            if ok.any():
+                a, b, _, conv = irls_probit(xu, nb[ok], kb[ok], self.intercept_, self.slope_, self.tol, self.max_iter)
         if ok.any():
-            a, b, _, conv = irls_probit(xu, nb[ok], kb[ok], self.intercept_, self.slope_, self.tol, self.max_iter)
             good = conv & (b > 0) & np.isfinite(a)
             idx = np.flatnonzero(ok)[good]
             theta_b[idx] = np.exp(-a[good] / b[good])
             beta_b[idx] = 1.0 / b[good]
-        self.bootstrap_ = np.column_stack([theta_b, beta_b])
-        self.n_bootstrap_ok_ = int(np.isfinite(theta_b).sum())
-        self.ci_["n_bootstrap_ok"] = self.n_bootstrap_ok_
-        if self.n_bootstrap_ok_:
-            q = [50.0 * (1.0 - self.ci_level), 50.0 * (1.0 + self.ci_level)]
-            self.ci_["theta_bootstrap"] = [float(v) for v in np.nanpercentile(theta_b, q)]
-            self.ci_["beta_bootstrap"] = [float(v) for v in np.nanpercentile(beta_b, q)]
+        self._set_bootstrap(theta_b, beta_b)
 
-    # -- using the fit -------------------------------------------------------------------------
-    def predict_proba(self, im):
-        """P(exceed | im) of the fitted curve (NaN when not identifiable)."""
-        im = np.asarray(im, float)
-        if not self.identifiable_:
-            return np.full(im.shape, np.nan)
-        return special.ndtr(np.log(im / self.theta_) / self.beta_)
-
-    def band(self, im, level=None):
-        """Pointwise bootstrap percentile band (lo, hi) of P(exceed | im) at ``level`` (default ci_level)."""
-        im = np.asarray(im, float)
-        level = self.ci_level if level is None else level
-        ok = np.isfinite(self.bootstrap_[:, 0]) if len(self.bootstrap_) else np.zeros(0, bool)
-        if not ok.any():
-            nan = np.full(im.shape, np.nan)
-            return nan, nan.copy()
-        theta_b, beta_b = self.bootstrap_[ok, 0], self.bootstrap_[ok, 1]
-        p = special.ndtr(np.log(im.reshape(-1)[None, :] / theta_b[:, None]) / beta_b[:, None])
-        lo, hi = np.percentile(p, [50.0 * (1.0 - level), 50.0 * (1.0 + level)], axis=0)
-        return lo.reshape(im.shape), hi.reshape(im.shape)
-
-    def summary(self) -> dict:
-        """The fit as one flat dict (a row of the fragility table)."""
-        s = self.stripes_
-        return {
-            "identifiable": bool(self.identifiable_),
-            "reason": self.reason_,
-            "theta": self.theta_,
-            "beta": self.beta_,
-            "theta_se": self.theta_se_,
-            "beta_se": self.beta_se_,
-            "cov_lntheta_beta": float(self.cov_[0, 1]),
-            "ci_level": float(self.ci_level),
-            "theta_wald_lo": self.ci_["theta_wald"][0],
-            "theta_wald_hi": self.ci_["theta_wald"][1],
-            "beta_wald_lo": self.ci_["beta_wald"][0],
-            "beta_wald_hi": self.ci_["beta_wald"][1],
-            "theta_boot_lo": self.ci_["theta_bootstrap"][0],
-            "theta_boot_hi": self.ci_["theta_bootstrap"][1],
-            "beta_boot_lo": self.ci_["beta_bootstrap"][0],
-            "beta_boot_hi": self.ci_["beta_bootstrap"][1],
-            "n_bootstrap": int(self.n_bootstrap),
-            "n_bootstrap_ok": int(self.n_bootstrap_ok_),
-            "n_cases": self.n_cases_,
-            "n_exceed": self.n_exceed_,
-            "n_stripes": int(len(s)),
-            "im_levels": ";".join(f"{v:.6g}" for v in s["im"]),
-            "n_per_stripe": ";".join(str(v) for v in s["n"]),
-            "k_per_stripe": ";".join(str(v) for v in s["k"]),
-            "im_min": float(s["im"].min()) if len(s) else float("nan"),
-            "im_max": float(s["im"].max()) if len(s) else float("nan"),
-            "design": self.design_,
-            "method": self.method_,
-            "loglik": self.loglik_,
-            "n_iter": int(self.n_iter_),
-            "converged": bool(self.converged_),
-            "gof_chi2": self.gof_chi2_,
-            "gof_dof": int(self.gof_dof_),
-            "gof_p": self.gof_p_,
-        }
+    def extra_summary(self) -> dict:
+        lo, hi = self.theta_bracket_
+        return {"method": "msa-firth" if self.method_ == "firth" else "msa", "estimator": self.method_,
+                "theta_bracket_lo": lo, "theta_bracket_hi": hi}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -486,6 +390,7 @@ class CurveSet:
     table: pd.DataFrame
     fits: dict = field(default_factory=dict)
     exceedance: object = None
+    notes: list = field(default_factory=list)
 
     def records(self) -> list[dict]:
         """The curves as JSON-ready dicts (the ``curves`` list of ``fragility curves --json``)."""
@@ -512,15 +417,25 @@ def curve_record(row: dict, with_keys: bool = True) -> dict:
             "n_bootstrap_ok": row["n_bootstrap_ok"],
         },
         n_cases=row["n_cases"], n_exceed=row["n_exceed"],
-        stripes=[{"im": float(im), "n": int(n), "k": int(k)} for im, n, k in zip(
-            _split(row["im_levels"], float), _split(row["n_per_stripe"], int), _split(row["k_per_stripe"], int))],
+        stripes=[{"im": float(im), "n": int(n), "k": int(k), "p_fit": p} for im, n, k, p in zip(
+            _split(row["im_levels"], float), _split(row["n_per_stripe"], int), _split(row["k_per_stripe"], int),
+            _split(row.get("p_per_stripe", ""), float))],
+        max_stripe_gap=row.get("max_stripe_gap", float("nan")),
         identifiable=bool(row["identifiable"]), reason=row["reason"],
-        design=row["design"], method=row["method"], loglik=row["loglik"], converged=bool(row["converged"]),
+        design=row["design"], method=row["method"], method_reason=row.get("method_reason"),
+        loglik=row["loglik"], converged=bool(row["converged"]),
         gof={"chi2": row["gof_chi2"], "dof": row["gof_dof"], "p": row["gof_p"]},
+        details={key: row[key] for key in METHOD_DETAILS if key in row and row[key] == row[key]},
     )
     if "n_excluded" in row:
         out["n_excluded"] = int(row["n_excluded"])
     return out
+
+
+#: method-specific columns of the fragility table, shown under ``details`` in the JSON
+METHOD_DETAILS = ("estimator", "theta_bracket_lo", "theta_bracket_hi", "n_capacity_exact", "n_capacity_interval",
+                  "n_censored_left", "n_censored_right", "psdm_a", "psdm_b", "psdm_sigma", "r2", "normality_p",
+                  "n_regression", "n_collapse")
 
 
 def _split(text, kind):
@@ -535,41 +450,56 @@ def fit_curves(results: pd.DataFrame, limits=None, extra_limits=(), limit_states
                n_bootstrap=200, ci_level=0.90, random_state=0) -> CurveSet:
     """Fit one curve per (im_name, speed, limit state, model) of a results table.
 
-    Exceedance follows :func:`fragility.exceedance.evaluate` (derailed exceed, diverged are
-    excluded and counted in ``n_excluded``). Bootstrap groups are (record, irregularity_sample);
-    within one (im_name, speed) every model and limit state uses the same group resamples.
-    A model without cases or without a finite fit gets a row with ``identifiable`` False.
+    ``method`` is one of :data:`fragility.stats.methods.METHODS` (``auto``: the first method
+    the design supports for every model; a named method falls back, flagged, where it cannot
+    fit). Exceedance follows :func:`fragility.exceedance.evaluate` (derailed exceed, diverged
+    are excluded and counted in ``n_excluded``). Bootstrap groups are (record,
+    irregularity_sample); within one (im_name, speed) every model, limit state and method uses
+    the same group resamples. Every row names its ``method`` and ``method_reason``; ``notes``
+    holds what a reader must know about the choice (e.g. models fitted by different methods).
     """
     from fragility.exceedance import evaluate
+    from fragility.stats.methods import METHODS, CurveData, fit_limit_state
 
+    if method not in METHODS and method not in ("mle", "probit"):
+        raise UserInputError(f"unknown fragility method {method!r}; choose one of {', '.join(METHODS)}")
+    method = "msa" if method == "mle" else method
     exc = evaluate(results, limits, extra_limits)
     names = list(limit_states) if limit_states else exc.limit_state_names
     unknown = [ls for ls in names if ls not in exc.limits]
     if unknown:
         raise UserInputError(f"unknown limit state(s) {unknown}; known: {exc.limit_state_names}")
-    table = exc.table
+    table, ratios = exc.table, exc.ratios
     models = sorted(int(m) for m in results["model"].unique())
     blocks = sorted({(str(a), float(b)) for a, b in zip(results["im_name"], results["speed_kmh"])})
     seeds = np.random.default_rng(random_state).integers(0, 2**31 - 1, size=max(len(blocks), 1))
-    rows, fits = [], {}
+    rows, fits, notes = [], {}, []
     for (im_name, speed), seed in zip(blocks, seeds):
         in_block = (results["im_name"] == im_name) & (results["speed_kmh"] == speed)
         levels = pd.unique(_group_labels(results.loc[in_block]))
-        sub = table[(table["im_name"] == im_name) & (table["speed_kmh"] == speed)]
+        sel = (table["im_name"] == im_name) & (table["speed_kmh"] == speed)
+        options = {"n_bootstrap": n_bootstrap, "ci_level": ci_level, "random_state": int(seed)}
         for ls in names:
+            data = {}
             for model in models:
-                rows_m = sub[sub["model"] == model]
-                est = LognormalFragility(method=method, n_bootstrap=n_bootstrap, ci_level=ci_level,
-                                         random_state=int(seed))
-                est.fit(rows_m["im"].to_numpy(float), rows_m[ls].to_numpy(float),
-                        groups=_group_labels(rows_m), group_levels=levels)
+                pick = (sel & (table["model"] == model)).to_numpy()
+                rows_m = table[pick]
+                data[model] = CurveData(im=rows_m["im"].to_numpy(float), exceeded=rows_m[ls].to_numpy(bool),
+                                        ratio=ratios[ls].to_numpy(float)[pick], collapsed=rows_m["derailed"].to_numpy(bool),
+                                        groups=_group_labels(rows_m))
+            ls_fits, chosen, note = fit_limit_state(data, method, options, group_levels=levels)
+            if note:
+                notes.append(f"{ls} at {speed:g} km/h: {note}")
+            for model in models:
+                est = ls_fits[model]
                 fits[(im_name, speed, ls, model)] = est
                 row = {"model": model, "limit_state": ls, "speed_kmh": speed, "im_name": im_name}
                 row.update(est.summary())
+                row["method"], row["method_reason"] = chosen[model]
                 row["n_excluded"] = int(((results["model"] == model) & in_block).sum()) - est.n_cases_
                 lim = exc.limits[ls]
                 row["limit"] = lim.limit if lim.limit is not None else float("nan")
                 row["limit_column"] = lim.column if lim.column else "+".join(lim.members)
                 row["limit_source"] = lim.source
                 rows.append(row)
-    return CurveSet(table=pd.DataFrame(rows), fits=fits, exceedance=exc)
+    return CurveSet(table=pd.DataFrame(rows), fits=fits, exceedance=exc, notes=notes)

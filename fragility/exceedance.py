@@ -112,12 +112,16 @@ class Exceedance:
 
     ``table`` has the :data:`KEY_COLUMNS` and one boolean column per limit state (named as the
     limit state), one row per included case. ``n_excluded`` counts excluded cases per model.
+    ``ratios`` has, row for row, the demand-to-capacity ratio of each limit state: index / limit
+    (NaN for a limit <= 0), the largest member ratio for a composite (Jalayer, Franchin & Pinto
+    2007), +inf for a derailed case; a case exceeds exactly where its ratio is above 1.
     """
 
     table: pd.DataFrame
     limits: dict[str, LimitState]
     n_excluded: dict[int, int] = field(default_factory=dict)
     excluded_case_ids: list[int] = field(default_factory=list)
+    ratios: pd.DataFrame | None = None
 
     @property
     def limit_state_names(self) -> list[str]:
@@ -150,15 +154,22 @@ def evaluate(results: pd.DataFrame, limits: dict[str, LimitState] | None = None,
     kept = results.loc[~excluded]
     derailed = kept["derailed"].to_numpy(bool)
     table = kept[list(KEY_COLUMNS)].reset_index(drop=True)
+    ratios = pd.DataFrame(index=table.index)
     for ls in simple:
-        table[ls.name] = (kept[ls.column].to_numpy(float) > ls.limit) | derailed
+        value = kept[ls.column].to_numpy(float)
+        table[ls.name] = (value > ls.limit) | derailed
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = value / ls.limit if ls.limit > 0 else np.full(len(value), np.nan)
+        ratios[ls.name] = np.where(derailed, np.inf, ratio)
     for ls in limits.values():
         if ls.is_composite:
             table[ls.name] = table[list(ls.members)].any(axis=1).to_numpy() | derailed
+            ratios[ls.name] = np.where(derailed, np.inf, ratios[list(ls.members)].max(axis=1, skipna=False).to_numpy())
     n_excluded = results.loc[excluded].groupby("model").size()
     return Exceedance(
         table=table,
         limits=limits,
         n_excluded={int(m): int(n) for m, n in n_excluded.items()},
         excluded_case_ids=[int(c) for c in results.loc[excluded, "case_id"]],
+        ratios=ratios,
     )

@@ -137,12 +137,13 @@ def test_wald_interval_uses_the_delta_method():
 
 
 def test_curves_per_model_with_one_model_never_exceeding():
-    """A model with no exceedance is not identifiable; the other models' curves are still fitted and recovered."""
+    """Stripe MLE (cases independent across stripes, as the binomial likelihood assumes): a model with no
+    exceedance is not identifiable; the other models' curves are still fitted and recovered."""
     theta = {1: 0.3, 2: 0.4, 3: 1e6}
     beta = {1: 0.4, 2: 0.4, 3: 0.4}
     results = rs.synthetic_results(theta, beta, n_records=10, n_irregularity=6,
                                    im_levels=(0.1, 0.2, 0.3, 0.4, 0.6, 0.8, 1.0), seed=4)
-    curves = fit_curves(results, limit_states=["qp"], n_bootstrap=50, random_state=1)
+    curves = fit_curves(results, limit_states=["qp"], method="msa", n_bootstrap=50, random_state=1)
     t = curves.table.set_index("model")
     assert not t.loc[3, "identifiable"] and t.loc[3, "reason"] == "no case exceeds the limit state"
     assert np.isnan(t.loc[3, "theta"])
