@@ -26,12 +26,33 @@ from scipy import stats
 from fragility.errors import UserInputError
 from fragility.results_schema import MAXIMA_COLUMNS, PAIR_KEYS
 
-#: the model pairs of seed §4.2: Delta12, Delta23, Delta34
+#: the model pairs of seed §4.2: Delta12, Delta23, Delta34 (what :func:`default_pairs` gives for Models 1-4)
 DEFAULT_PAIRS = ((1, 2), (2, 3), (3, 4))
+
+
+def default_pairs(models) -> list[tuple[int, int]]:
+    """Neighbouring pairs of the models run, in their order: (1, 2, 3, 4) -> 12, 23, 34 (seed §4.2); (1, 4) -> 14."""
+    ordered = sorted({int(m) for m in models})
+    return list(zip(ordered[:-1], ordered[1:]))
+
+
+def check_pairs(results: pd.DataFrame, pairs) -> list[tuple[int, int]]:
+    """``pairs`` (None: :func:`default_pairs` of the results) as int tuples; UserInputError for a model not run."""
+    models = sorted(int(m) for m in results["model"].unique())
+    if pairs is None:
+        return default_pairs(models)
+    for a, b in pairs:
+        for m in (a, b):
+            if int(m) not in models:
+                raise UserInputError(f"model pair {a}-{b}: Model {m} is not in the results "
+                                     f"(models run: {', '.join(map(str, models))})")
+    return [(int(a), int(b)) for a, b in pairs]
 
 
 def _present_pairs(results: pd.DataFrame, pairs) -> list[tuple[int, int]]:
     models = set(int(m) for m in results["model"].unique())
+    if pairs is None:
+        return default_pairs(models)
     return [(int(a), int(b)) for a, b in pairs if int(a) in models and int(b) in models]
 
 
@@ -59,9 +80,10 @@ def _wilcoxon(diff: np.ndarray) -> tuple[float, float]:
     return float(res.statistic), float(res.pvalue)
 
 
-def relative_differences(results: pd.DataFrame, pairs=DEFAULT_PAIRS, columns=MAXIMA_COLUMNS, by=()) -> pd.DataFrame:
+def relative_differences(results: pd.DataFrame, pairs=None, columns=MAXIMA_COLUMNS, by=()) -> pd.DataFrame:
     """Summary of Delta_ab = (R_a - R_b)/R_b per model pair and maximum (overall, per wheel, per wheelset).
 
+    ``pairs`` defaults to the neighbouring pairs of the models run (:func:`default_pairs`).
     Quartiles are numpy's linear-interpolation percentiles. Cases with R_b = 0 have no relative
     difference and are counted in ``n_zero_reference``; the Wilcoxon test uses every pair
     (R_a - R_b, zeros dropped). ``by`` adds grouping columns (e.g. ``("speed_kmh",)``).
@@ -99,7 +121,7 @@ def mcnemar_exact(n_a_only: int, n_b_only: int) -> float:
     return float(stats.binomtest(int(n_a_only), n, 0.5, alternative="two-sided").pvalue)
 
 
-def decision_disagreement(results: pd.DataFrame, pairs=DEFAULT_PAIRS, limit_states=None, limits=None,
+def decision_disagreement(results: pd.DataFrame, pairs=None, limit_states=None, limits=None,
                           extra_limits=()) -> pd.DataFrame:
     """Per model pair, limit state and stripe (im_name, speed, im): how often the models disagree.
 
@@ -131,56 +153,74 @@ def decision_disagreement(results: pd.DataFrame, pairs=DEFAULT_PAIRS, limit_stat
     return pd.DataFrame(rows)
 
 
-def median_differences(curveset, pairs=DEFAULT_PAIRS, ci_level=None) -> pd.DataFrame:
-    """theta_a - theta_b and (theta_a - theta_b)/theta_b with paired bootstrap percentile intervals.
+def median_differences(curveset, pairs=None, ci_level=None) -> pd.DataFrame:
+    """theta_a - theta_b, (theta_a - theta_b)/theta_b and beta_a - beta_b with paired bootstrap intervals.
 
-    ``curveset`` is a :class:`fragility.curves.CurveSet`; replicate r of model a and of model b
-    come from the same group resample, so the interval reflects the paired design. Only
-    replicates where both fits exist are used (``n_bootstrap_ok``).
+    ``curveset`` is a :class:`fragility.curves.CurveSet` fitted by any method; replicate r of
+    model a and of model b come from the same group resample, so the intervals reflect the
+    paired design. Only replicates where both fits exist are used (``n_bootstrap_ok``).
+    ``method_a``/``method_b`` name what drew each curve (equal under ``auto`` unless its note
+    says otherwise). ``pairs`` defaults to the neighbouring pairs of the models fitted.
     """
     rows = []
     fits = curveset.fits
     models = sorted({key[3] for key in fits})
-    blocks = list(dict.fromkeys(key[:3] for key in fits))
+    pairs = default_pairs(models) if pairs is None else pairs
+    methods = {} if curveset.table is None or not len(curveset.table) else {
+        (r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method"]
+        for r in curveset.table[["im_name", "speed_kmh", "limit_state", "model", "method"]].to_dict("records")}
     for a, b in pairs:
         if a not in models or b not in models:
             continue
-        for im_name, speed, ls in blocks:
+        for im_name, speed, ls in dict.fromkeys(key[:3] for key in fits):
             fa, fb = fits.get((im_name, speed, ls, a)), fits.get((im_name, speed, ls, b))
             if fa is None or fb is None:
                 continue
-            level = fa.ci_level if ci_level is None else ci_level
-            row = {"pair": f"{a}-{b}", "model_a": a, "model_b": b, "limit_state": ls,
-                   "im_name": im_name, "speed_kmh": speed, "theta_a": fa.theta_, "theta_b": fb.theta_,
-                   "ci_level": level}
-            nan = float("nan")
-            row.update(diff=nan, diff_lo=nan, diff_hi=nan, rel_diff=nan, rel_lo=nan, rel_hi=nan, n_bootstrap_ok=0)
-            identifiable = fa.identifiable_ and fb.identifiable_
+            row = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b, "limit_state": ls,
+                   "im_name": im_name, "speed_kmh": speed,
+                   "method_a": methods.get((im_name, speed, ls, a), fa.method_),
+                   "method_b": methods.get((im_name, speed, ls, b), fb.method_),
+                   "theta_a": fa.theta_, "theta_b": fb.theta_, "beta_a": fa.beta_, "beta_b": fb.beta_,
+                   "ci_level": fa.ci_level if ci_level is None else ci_level}
+            row.update(_paired_differences(fa, fb, row["ci_level"]))
             reasons = [f"model {m}: {f.reason_}" for m, f in ((a, fa), (b, fb)) if not f.identifiable_]
-            row.update(identifiable=identifiable, reason="; ".join(reasons) or None)
-            if identifiable:
-                row["diff"] = fa.theta_ - fb.theta_
-                row["rel_diff"] = (fa.theta_ - fb.theta_) / fb.theta_
-                ta, tb = fa.bootstrap_[:, 0], fb.bootstrap_[:, 0]
-                if len(ta) and len(ta) == len(tb):
-                    ok = np.isfinite(ta) & np.isfinite(tb)
-                    if ok.any():
-                        q = [50.0 * (1.0 - level), 50.0 * (1.0 + level)]
-                        row["diff_lo"], row["diff_hi"] = np.percentile(ta[ok] - tb[ok], q)
-                        row["rel_lo"], row["rel_hi"] = np.percentile((ta[ok] - tb[ok]) / tb[ok], q)
-                        row["n_bootstrap_ok"] = int(ok.sum())
+            row.update(identifiable=fa.identifiable_ and fb.identifiable_, reason="; ".join(reasons) or None)
             rows.append(row)
     return pd.DataFrame(rows)
 
 
-def compare_models(results: pd.DataFrame, pairs=DEFAULT_PAIRS, limit_states=None, n_bootstrap=200,
-                   ci_level=0.90, random_state=0, limits=None, extra_limits=()) -> dict[str, pd.DataFrame]:
-    """The three comparison tables of a results table, keyed by name."""
+def _paired_differences(fa, fb, level: float) -> dict:
+    """Point differences of theta and beta and their percentile intervals over paired replicates."""
+    from fragility.stats.bootstrap import percentile_interval
+
+    nan = float("nan")
+    out = dict(diff=nan, diff_lo=nan, diff_hi=nan, rel_diff=nan, rel_lo=nan, rel_hi=nan,
+               beta_diff=nan, beta_diff_lo=nan, beta_diff_hi=nan, n_bootstrap_ok=0)
+    if not (fa.identifiable_ and fb.identifiable_):
+        return out
+    out["diff"] = fa.theta_ - fb.theta_
+    out["rel_diff"] = (fa.theta_ - fb.theta_) / fb.theta_
+    out["beta_diff"] = fa.beta_ - fb.beta_
+    ba, bb = fa.bootstrap_, fb.bootstrap_
+    if len(ba) and len(ba) == len(bb):
+        ok = np.all(np.isfinite(ba), 1) & np.all(np.isfinite(bb), 1)
+        if ok.any():
+            out["diff_lo"], out["diff_hi"] = percentile_interval(ba[ok, 0] - bb[ok, 0], level)
+            out["rel_lo"], out["rel_hi"] = percentile_interval((ba[ok, 0] - bb[ok, 0]) / bb[ok, 0], level)
+            out["beta_diff_lo"], out["beta_diff_hi"] = percentile_interval(ba[ok, 1] - bb[ok, 1], level)
+            out["n_bootstrap_ok"] = int(ok.sum())
+    return out
+
+
+def compare_models(results: pd.DataFrame, pairs=None, limit_states=None, n_bootstrap=200,
+                   ci_level=0.90, random_state=0, limits=None, extra_limits=(), method="auto") -> dict[str, pd.DataFrame]:
+    """The three comparison tables of a results table, keyed by name (``pairs``: see :func:`check_pairs`)."""
     from fragility.curves import fit_curves
 
     if results["model"].nunique() < 2:
         raise UserInputError("the results hold a single contact model; nothing to compare")
-    curves = fit_curves(results, limits=limits, extra_limits=extra_limits, limit_states=limit_states,
+    pairs = check_pairs(results, pairs)
+    curves = fit_curves(results, limits=limits, extra_limits=extra_limits, limit_states=limit_states, method=method,
                         n_bootstrap=n_bootstrap, ci_level=ci_level, random_state=random_state)
     return {
         "relative_differences": relative_differences(results, pairs),

@@ -155,20 +155,24 @@ def representative_group(results: pd.DataFrame, case_id: int | None = None) -> p
 
 def fragility_panels(curveset, n_grid: int = 200) -> dict:
     """{(im_name, speed, limit_state): [curve dicts for plot_fragility]} from a fitted CurveSet."""
+    from fragility.stats.methods import bound_text
+
+    methods = {(r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method"]
+               for r in curveset.table.to_dict("records")}
     panels: dict = {}
-    for (im_name, speed, ls, model), est in curveset.fits.items():
+    for key, est in curveset.fits.items():
         s = est.stripes_
         im_max = float(s["im"].max()) if len(s) else 1.0
         if est.identifiable_:
-            im_max = max(im_max, 1.5 * est.theta_)
+            im_max = max(im_max, min(1.5 * est.theta_, 3.0 * im_max))
         grid = np.linspace(max(im_max, 1e-3) / n_grid, 1.1 * im_max, n_grid)
         lo, hi = est.band(grid)
-        panels.setdefault((im_name, speed, ls), []).append({
-            "model": model, "im": grid, "p": est.predict_proba(grid), "lo": lo, "hi": hi,
-            "stripe_im": s["im"].to_numpy(float),
+        panels.setdefault(key[:3], []).append({
+            "model": key[3], "method": methods.get(key, est.method_), "im": grid, "p": est.predict_proba(grid),
+            "lo": lo, "hi": hi, "stripe_im": s["im"].to_numpy(float),
             "stripe_frac": np.divide(s["k"], s["n"], out=np.full(len(s), np.nan), where=s["n"].to_numpy() > 0),
-            "identifiable": bool(est.identifiable_), "reason": est.reason_, "theta": est.theta_, "beta": est.beta_,
-            "ci_level": est.ci_level})
+            "identifiable": bool(est.identifiable_), "bound": None if est.identifiable_ else bound_text(est),
+            "theta": est.theta_, "beta": est.beta_, "ci_level": est.ci_level})
     return panels
 
 
@@ -319,56 +323,79 @@ def _fragility_section(w: _Writer, curveset, limits) -> None:
     panels = fragility_panels(curveset)
     speeds = sorted({key[1] for key in panels})
     im_names = sorted({key[0] for key in panels})
+    reasons = {(r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method_reason"]
+               for r in curveset.table.to_dict("records")}
+    unbounded = []
     for (im_name, speed, ls), curves in panels.items():
         lim = limits[ls]
         what = lim.description or ls
         limit_text = f"{lim.column} > {lim.limit:g} {'' if lim.unit == '-' else lim.unit}".strip() if lim.limit is not None else \
             "any of " + ", ".join(lim.members)
+        if not any(c["identifiable"] for c in curves):
+            unbounded.append({"limit_state": ls, "speed_kmh": speed, "limit": limit_text,
+                              "models": ", ".join(str(c["model"]) for c in curves), "what the cases say": curves[0]["bound"]})
+            continue
         fig, axes = new_figure("fragility")
         plot_fragility(axes[0, 0], curves, IM_LABELS.get(im_name, f"{im_name} (g)"),
                        title=f"{ls}: {limit_text}  ({speed:g} km/h)")
         suffix = (f"_{im_name}" if len(im_names) > 1 else "") + (f"_{speed:g}kmh" if len(speeds) > 1 else "")
-        bad = [c["model"] for c in curves if not c["identifiable"]]
-        note = f" Not identifiable: Model(s) {', '.join(map(str, bad))}." if bad else ""
+        by_reason: dict = {}
+        for c in curves:
+            by_reason.setdefault(reasons[(im_name, speed, ls, c["model"])], []).append(str(c["model"]))
+        how = "; ".join(reason if len(by_reason) == 1 else f"Model(s) {', '.join(ms)}: {reason}"
+                        for reason, ms in by_reason.items())
+        models = ", ".join(str(c["model"]) for c in curves)
         w.figure(fig, f"fragility_{ls}{suffix}", "Fragility curves",
-                 f"Fragility curves of limit state {ls} ({what}; {limit_text}) at {speed:g} km/h, Models 1–4: "
+                 f"Fragility curves of limit state {ls} ({what}; {limit_text}) at {speed:g} km/h, Models {models}: "
                  f"lognormal fits with {100 * curves[0]['ci_level']:.0f} % bootstrap bands (resampling records and "
-                 f"irregularity samples) and the fraction of cases exceeding at each stripe.{note}")
-    table = curveset.table[["model", "limit_state", "speed_kmh", "im_name", "theta", "beta", "theta_boot_lo",
-                            "theta_boot_hi", "n_cases", "n_exceed", "identifiable", "reason"]]
+                 f"irregularity samples) and the fraction of cases exceeding at each stripe. Method — {how}."
+                 + "".join(f" No estimate for Model {c['model']}: {c['bound']}." for c in curves if not c["identifiable"]))
+    for note in curveset.notes:
+        w.report.notes.append(f"fragility: {note}")
+    if unbounded:
+        w.table(pd.DataFrame(unbounded), "fragility_bounds", "Fragility curves",
+                "Limit states that no case, or every case, exceeds: no curve can be estimated, and the stripes "
+                "bound the median θ instead.")
+    table = curveset.table[["model", "limit_state", "speed_kmh", "im_name", "method", "theta", "beta", "theta_boot_lo",
+                            "theta_boot_hi", "beta_boot_lo", "beta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap",
+                            "identifiable", "reason", "method_reason"]]
     w.table(table, "fragility_table", "Fragility curves",
-            "Fragility parameters per model and limit state: median θ (g), dispersion β, bootstrap interval of θ.")
+            "Fragility parameters per model and limit state: the method, median θ (g), dispersion β, their "
+            "bootstrap intervals, and the largest gap between the curve and a stripe's observed fraction.")
 
 
 def _comparison_section(w: _Writer, results, curveset, limits) -> None:
-    from fragility.compare import (
-        DEFAULT_PAIRS,
-        decision_disagreement,
-        median_differences,
-        relative_differences,
-    )
+    from fragility.compare import decision_disagreement, default_pairs, median_differences, relative_differences
     from fragility.report_plots import new_figure, plot_delta_box
 
     if results["model"].nunique() < 2:
         w.report.notes.append("Models comparison skipped: the results hold a single contact model")
         return
+    pairs = default_pairs(results["model"].unique())
+    deltas_text = ", ".join(f"Δ{a}{b}" for a, b in pairs)
     columns = [c for c, *_ in INDICES]
-    rel = relative_differences(results, DEFAULT_PAIRS)
+    rel = relative_differences(results, pairs)
+    medians = median_differences(curveset, pairs)
     tables = {"relative_differences": rel,
-              "disagreement": decision_disagreement(results, DEFAULT_PAIRS, limits=limits),
-              "median_differences": median_differences(curveset, DEFAULT_PAIRS)}
+              "disagreement": decision_disagreement(results, pairs, limits=limits),
+              "median_differences": medians}
     overview = rel[rel["index"].isin(columns)][["delta", "index", "n_pairs", "median", "q25", "q75", "min", "max",
                                                 "wilcoxon_p"]]
-    w.table(overview, "comparison", "Models 1–4 comparison",
-            "Relative differences Δab = (Ra − Rb)/Rb of the maxima for Δ12, Δ23, Δ34 (median, quartiles, range, "
+    w.table(overview, "comparison", "Models comparison",
+            f"Relative differences Δab = (Ra − Rb)/Rb of the maxima for {deltas_text} (median, quartiles, range, "
             "paired Wilcoxon p). The files hold every index, the per-stripe decision disagreement (exact McNemar) "
-            "and the paired-bootstrap differences of the fragility medians.", sections=tables)
-    deltas = delta_samples(results, DEFAULT_PAIRS, columns)
+            "and the paired-bootstrap differences of the fragility medians and dispersions.", sections=tables)
+    w.table(medians[["delta", "limit_state", "method_a", "method_b", "theta_a", "theta_b", "diff", "diff_lo", "diff_hi",
+                     "beta_a", "beta_b", "beta_diff", "beta_diff_lo", "beta_diff_hi"]],
+            "fragility_differences", "Models comparison",
+            f"Paired differences of the fragility median θ (g) and dispersion β for {deltas_text}, with "
+            f"percentile intervals from the same group resamples under both models.")
+    deltas = delta_samples(results, pairs, columns)
     fig, axes = new_figure("deltas", 2, 2)
     for ax, (col, label, unit, _) in zip(axes.ravel(), INDICES):
         plot_delta_box(ax, deltas[col], f"{label} ({col})")
-    w.figure(fig, "model_differences", "Models 1–4 comparison",
-             "Distributions of the relative differences Δ12, Δ23, Δ34 (%) of the case maxima per index, over "
+    w.figure(fig, "model_differences", "Models comparison",
+             f"Distributions of the relative differences {deltas_text} (%) of the case maxima per index, over "
              "paired cases (same record, scale, irregularity sample and speed).")
 
 

@@ -64,34 +64,32 @@ def pixel_size(kind: str) -> tuple[int, int]:
 # ---------------------------------------------------------------------------------------------
 
 def plot_fragility(ax, curves: list[dict], im_label: str = "PGA (g)", title: str | None = None):
-    """Curves of several models on one limit state.
+    """Curves of several models on one limit state, each labelled with the method that drew it.
 
-    Each entry of ``curves``: ``model``, ``im`` (grid), ``p`` (fitted P, NaN when not
-    identifiable), ``lo``/``hi`` (bootstrap band or NaN), ``stripe_im``/``stripe_frac``
-    (fraction exceeding at each stripe), ``identifiable``, ``reason``, ``ci_level``.
-    A model without a finite fit is marked "not identifiable" with its reason in the legend.
+    Each entry of ``curves``: ``model``, ``method``, ``im`` (grid), ``p`` (fitted P, NaN without
+    an estimate), ``lo``/``hi`` (bootstrap band or NaN), ``stripe_im``/``stripe_frac`` (fraction
+    exceeding at each stripe), ``identifiable``, ``bound`` (the bracket text where there is no
+    estimate), ``ci_level``. A model without an estimate shows its bracket of theta in the legend.
     """
     drawn = []
     for c in curves:
         m, color = int(c["model"]), model_color(c["model"])
         if c["identifiable"]:
-            label = f"Model {m}: θ = {c['theta']:.3g} g, β = {c['beta']:.3g}"
+            label = f"Model {m} ({c['method']}): θ = {c['theta']:.3g} g, β = {c['beta']:.3g}"
             drawn += ax.plot(c["im"], c["p"], MODEL_STYLES.get(m, "-"), color=color, lw=2, label=label)
             lo, hi = np.asarray(c["lo"], float), np.asarray(c["hi"], float)
             if np.isfinite(lo).any():
                 drawn.append(ax.fill_between(c["im"], lo, hi, color=color, alpha=0.15, lw=0))
         else:
             drawn += ax.plot([], [], MODEL_STYLES.get(m, "-"), color=color, lw=2,
-                             label=f"Model {m}: not identifiable ({c['reason']})")
+                             label=f"Model {m}: no estimate, {c['bound']}")
         drawn += ax.plot(c["stripe_im"], c["stripe_frac"], "o", color=color, ms=6,
                          mfc="white" if not c["identifiable"] else color)
     if curves:
         level = 100 * curves[0]["ci_level"]
-        drawn.append(ax.text(0.99, 0.02, f"shaded: {level:.0f} % bootstrap band\ndots: fraction exceeding per stripe",
+        drawn.append(ax.text(0.99, 0.02, f"shaded: {level:.0f} % bootstrap band (groups resampled)\n"
+                                         f"dots: fraction exceeding per stripe",
                              transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.3"))
-    if curves and not any(c["identifiable"] for c in curves):
-        drawn.append(ax.text(0.5, 0.5, "not identifiable for any model", transform=ax.transAxes, ha="center",
-                             va="center", color="0.4", fontsize=12))
     ax.set_xlabel(im_label)
     ax.set_ylabel("probability of exceedance (-)")
     ax.set_ylim(-0.02, 1.02)

@@ -13,7 +13,10 @@ from fragility import results_schema as rs
 @pytest.fixture(scope="module")
 def store(tmp_path_factory):
     root = tmp_path_factory.mktemp("results")
-    table = rs.synthetic_results({1: 0.3, 2: 0.35, 3: 0.5, 4: 1e6}, {m: 0.4 for m in range(1, 5)}, seed=7)
+    # IDA-like, as a campaign is: a group's demand noise is the same at every stripe (group_corr = 1),
+    # so its capacity is exactly lognormal and `auto` takes the capacity method
+    table = rs.synthetic_results({1: 0.3, 2: 0.35, 3: 0.5, 4: 1e6}, {m: 0.4 for m in range(1, 5)}, group_corr=1.0,
+                                 seed=7)
     rs.write_results_dir(root, table)
     return root
 
@@ -101,3 +104,52 @@ def test_failed_export_leaves_nothing_half_written(store, tmp_path, capsys):
     blocker.write_text("x")
     assert cli.main(["curves", str(store), "--bootstrap", "0", "--export-dir", str(blocker / "sub")]) == 2
     assert capsys.readouterr().out == "" and blocker.read_text() == "x"
+
+
+def test_every_curve_names_its_method_and_stripe_fit(store, capsys):
+    """auto on an IDA-like store: capacity for models 1-3, a bound 'theta > top stripe' for model 4, and why."""
+    assert cli.main(["curves", str(store), "--json", "--bootstrap", "0", "--limit-state", "qp"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    qp = {c["model"]: c for c in out["curves"]}
+    for m in (1, 2, 3):
+        assert qp[m]["method"] == "capacity" and "IDA-style" in qp[m]["method_reason"]
+        gaps = [abs(s["p_fit"] - s["k"] / s["n"]) for s in qp[m]["stripes"]]
+        assert max(gaps) == pytest.approx(qp[m]["max_stripe_gap"], abs=1e-5) and max(gaps) < 0.4  # p_fit: 6 digits
+        assert qp[m]["details"]["n_capacity_exact"] + qp[m]["details"]["n_censored_right"] \
+            + qp[m]["details"]["n_censored_left"] + qp[m]["details"]["n_capacity_interval"] == 20
+    assert qp[4]["method"] == "bound" and "theta > 0.8" in qp[4]["method_reason"]
+    assert any("Model 4 bound" in note for note in out["notes"])
+
+
+def test_a_named_method_the_data_cannot_support_is_a_flagged_fallback(tmp_path, capsys):
+    """--method msa on stripes that separate: no MLE; the curve falls back (flagged) instead of a blank."""
+    table = rs.synthetic_results({1: 0.3}, {1: 0.02}, n_records=4, n_irregularity=1, group_corr=1.0,
+                                 model_corr=1.0, im_levels=(0.1, 0.2, 0.4, 0.5), seed=1)
+    rs.write_results_dir(tmp_path / "sep", table)
+    assert cli.main(["curves", str(tmp_path / "sep"), "--json", "--method", "msa", "--limit-state", "qp"]) == 0
+    (curve,) = json.loads(capsys.readouterr().out)["curves"]
+    assert curve["identifiable"] and curve["method"] != "msa"
+    assert curve["method_reason"].startswith("msa could not be fitted (perfect separation")
+    assert 0.2 <= curve["theta"] <= 0.4
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["curves", "{store}", "--method", "bayes"], "invalid choice: 'bayes'"),
+    (["curves", "--counts", "{csv}", "--method", "capacity"], "needs the case maxima of a results directory"),
+])
+def test_unknown_or_unsuitable_method_is_one_line_exit_2(store, tmp_path, argv, message):
+    csv = tmp_path / "c.csv"
+    csv.write_text("im,n,k\n0.1,5,0\n0.2,5,3\n0.3,5,5\n")
+    proc = _run(*[a.format(store=store, csv=csv) for a in argv])
+    assert proc.returncode == 2 and proc.stdout == "" and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and message in proc.stderr
+
+
+def test_counts_that_separate_get_the_firth_estimate_and_their_bracket(tmp_path, capsys):
+    csv = tmp_path / "sep.csv"
+    csv.write_text("im,n,k\n0.15,5,0\n0.25,5,0\n0.35,5,5\n0.45,5,5\n")
+    assert cli.main(["curves", "--counts", str(csv), "--json", "--bootstrap", "0"]) == 0
+    (curve,) = json.loads(capsys.readouterr().out)["curves"]
+    assert curve["method"] == "msa-firth" and "msa could not be fitted (perfect separation" in curve["method_reason"]
+    assert 0.25 < curve["theta"] < 0.35
+    assert curve["details"]["theta_bracket_lo"] == pytest.approx(0.25) and curve["details"]["theta_bracket_hi"] == pytest.approx(0.35)

@@ -104,8 +104,14 @@ def test_every_figure_is_written_non_empty_at_its_pixel_size(real_report):
     from fragility.report_plots import pixel_size
 
     out = real_report.out
-    assert real_report.notes == []
+    assert not [n for n in real_report.notes if not n.startswith("fragility:")]
+    bounded = set(pd.read_csv(out / "fragility_bounds.csv")["limit_state"]) if (out / "fragility_bounds.csv").is_file() \
+        else set()
     for name, kind in FIGURES.items():
+        if name.startswith("fragility_") and name[len("fragility_"):] in bounded:
+            # a limit state no model has an estimate for is a row of bounds, not an empty panel
+            assert not (out / f"{name}.png").exists(), name
+            continue
         png, pdf = out / f"{name}.png", out / f"{name}.pdf"
         assert png.is_file() and png.stat().st_size > 5000, name
         assert pdf.is_file() and pdf.stat().st_size > 1000, name
@@ -122,7 +128,7 @@ def test_index_links_only_existing_files_and_shows_every_figure(real_report):
         assert "://" not in link, f"network asset {link}"
         assert (out / link).is_file(), f"index.html links a missing file {link}"
     for name in FIGURES:
-        assert f"{name}.png" in links
+        assert f"{name}.png" in links or (name.startswith("fragility_") and "fragility_bounds.csv" in links)
     for table in ("comparison.md", "comparison.tex", "comparison_relative_differences.csv", "max_indices.md",
                   "max_indices.csv", "max_indices.tex", "fragility_table.csv"):
         assert table in links and (out / table).stat().st_size > 0
@@ -192,9 +198,10 @@ def test_model_without_exceedance_is_marked_not_identifiable(synthetic_store, tm
     fits = pd.read_csv(out / "fragility_table.csv")
     m4 = fits[fits["model"] == 4]
     assert not m4["identifiable"].any() and m4["reason"].str.contains("no case exceeds").all()
+    assert (m4["method"] == "bound").all() and m4["method_reason"].str.contains("theta > 0.8").all()
     assert fits[fits["model"] == 1]["identifiable"].all()
     text = (out / "index.html").read_text(encoding="utf-8")
-    assert "Not identifiable: Model(s) 4" in text
+    assert "No estimate for Model 4: no case exceeds the limit state; theta &gt; 0.8" in text
     # the cases cannot be re-run (their records are not shipped): said, not crashed
     assert any(n.startswith("case figures skipped") for n in rep.notes)
     assert "case figures skipped" in text
@@ -205,17 +212,22 @@ def test_model_without_exceedance_is_marked_not_identifiable(synthetic_store, tm
         assert (out / link).is_file()
 
 
-def test_fragility_plot_labels_a_missing_fit_not_identifiable():
+def test_fragility_plot_labels_each_curve_with_its_method_and_a_missing_fit_with_its_bound():
     from fragility.report_plots import new_figure, plot_fragility
 
     _fig, axes = new_figure("fragility")
-    curves = [{"model": 2, "im": np.array([0.1, 0.2]), "p": np.array([np.nan, np.nan]), "lo": np.full(2, np.nan),
-               "hi": np.full(2, np.nan), "stripe_im": np.array([0.1, 0.2]), "stripe_frac": np.zeros(2),
-               "identifiable": False, "reason": "no case exceeds the limit state", "theta": np.nan, "beta": np.nan,
-               "ci_level": 0.9}]
+    grid = np.array([0.1, 0.2])
+    curves = [{"model": 2, "method": "bound", "im": grid, "p": np.array([np.nan, np.nan]), "lo": np.full(2, np.nan),
+               "hi": np.full(2, np.nan), "stripe_im": grid, "stripe_frac": np.zeros(2), "identifiable": False,
+               "bound": "no case exceeds the limit state; theta > 0.2", "theta": np.nan, "beta": np.nan,
+               "ci_level": 0.9},
+              {"model": 3, "method": "capacity", "im": grid, "p": np.array([0.2, 0.6]), "lo": np.array([0.1, 0.5]),
+               "hi": np.array([0.3, 0.7]), "stripe_im": grid, "stripe_frac": np.array([0.25, 0.5]), "identifiable": True,
+               "bound": None, "theta": 0.17, "beta": 0.3, "ci_level": 0.9}]
     plot_fragility(axes[0, 0], curves)
     labels = [t.get_text() for t in axes[0, 0].get_legend().get_texts()]
-    assert any("Model 2: not identifiable (no case exceeds" in s for s in labels)
+    assert "Model 2: no estimate, no case exceeds the limit state; theta > 0.2" in labels
+    assert "Model 3 (capacity): θ = 0.17 g, β = 0.3" in labels
     assert axes[0, 0].get_xlabel() == "PGA (g)" and "(-)" in axes[0, 0].get_ylabel()
 
 

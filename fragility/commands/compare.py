@@ -1,7 +1,7 @@
 """``fragility compare``: Models 1–4 on the same cases (seed §4.2).
 
     fragility compare DIR [--json] [--format md|csv|latex] [--table all|relative|disagreement|medians]
-                          [--pairs 1-2,2-3,3-4] [--bootstrap N] [--ci 0.9] [--seed S] [--by-speed]
+                          [--pairs A-B,...] [--method M] [--bootstrap N] [--ci 0.9] [--seed S] [--by-speed]
 
 Only the standard library is imported at module level; ``run`` imports the implementation.
 """
@@ -9,6 +9,8 @@ Only the standard library is imported at module level; ``run`` imports the imple
 from __future__ import annotations
 
 import argparse
+
+from fragility.commands.curves import METHOD_CHOICES
 
 HELP = "compare contact Models 1-4 on paired cases: relative differences, decision disagreement, fragility medians"
 
@@ -20,7 +22,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument("--format", choices=("md", "csv", "latex"), default="md", help="table format (default md)")
     parser.add_argument("--table", choices=("all",) + tuple(TABLES), default="all", help="which table (default all)")
-    parser.add_argument("--pairs", default="1-2,2-3,3-4", metavar="A-B,...", help="model pairs (default 1-2,2-3,3-4)")
+    parser.add_argument("--pairs", metavar="A-B,...",
+                        help="model pairs (default: neighbouring pairs of the models run, 1-2,2-3,3-4 for Models 1-4, "
+                             "1-4 for a [1, 4] campaign)")
+    parser.add_argument("--method", choices=METHOD_CHOICES, default="auto",
+                        help="fragility method of the median/dispersion differences (default auto; see fragility curves)")
     parser.add_argument("--limit-state", action="append", dest="limit_states", metavar="LS",
                         help="only this limit state (repeatable)")
     parser.add_argument("--limit", action="append", default=[], metavar="NAME=COLUMN:VALUE",
@@ -47,7 +53,7 @@ def parse_pairs(text: str) -> list[tuple[int, int]]:
 def run(args) -> int:
     from fragility.errors import UserInputError
 
-    pairs = parse_pairs(args.pairs)
+    pairs = parse_pairs(args.pairs) if args.pairs else None
     if args.bootstrap < 0:
         raise UserInputError("--bootstrap must be >= 0")
     if not 0.0 < args.ci < 1.0:
@@ -65,6 +71,7 @@ def run(args) -> int:
     results = read_results_dir(args.results_dir)
     if results["model"].nunique() < 2:
         raise UserInputError("the results hold a single contact model; nothing to compare")
+    pairs = cmp.check_pairs(results, pairs)
     wanted = list(TABLES) if args.table == "all" else [args.table]
     out = {}
     if "relative" in wanted:
@@ -74,7 +81,7 @@ def run(args) -> int:
         out["disagreement"] = cmp.decision_disagreement(results, pairs, args.limit_states, limits, extra)
     if "medians" in wanted:
         curves = fit_curves(results, limits=limits, extra_limits=extra, limit_states=args.limit_states,
-                            n_bootstrap=args.bootstrap, ci_level=args.ci, random_state=args.seed)
+                            method=args.method, n_bootstrap=args.bootstrap, ci_level=args.ci, random_state=args.seed)
         out["median_differences"] = cmp.median_differences(curves, pairs)
     if args.json:
         print_json({name: df.to_dict("records") for name, df in out.items()})

@@ -1,8 +1,9 @@
 """``fragility curves``: lognormal fragility curves from a results directory or a counts CSV.
 
-    fragility curves DIR [--json] [--export-dir D] [--bootstrap N] [--ci 0.9] [--seed S]
-                         [--limit-state LS ...] [--limit NAME=COLUMN:VALUE ...] [--limits FILE.json]
-    fragility curves --counts FILE.csv [--json] [--export-dir D]   (columns im, n, k)
+    fragility curves DIR [--method auto|capacity|msa|cloud|msa-firth] [--json] [--export-dir D]
+                         [--bootstrap N] [--ci 0.9] [--seed S] [--limit-state LS ...]
+                         [--limit NAME=COLUMN:VALUE ...] [--limits FILE.json]
+    fragility curves --counts FILE.csv [--method auto|msa|msa-firth] [--json] [--export-dir D]   (columns im, n, k)
 
 Only the standard library is imported at module level; ``run`` imports the implementation.
 """
@@ -10,6 +11,9 @@ Only the standard library is imported at module level; ``run`` imports the imple
 from __future__ import annotations
 
 import argparse
+
+#: --method values (``mle`` and ``probit``: the stripe likelihood, as earlier versions named it)
+METHOD_CHOICES = ("auto", "capacity", "msa", "cloud", "msa-firth", "mle", "probit")
 
 HELP = "lognormal fragility curves (median, dispersion, standard errors, bootstrap CIs) per model, limit state and speed"
 
@@ -27,8 +31,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bootstrap", type=int, default=200, metavar="N", help="bootstrap resamples (default 200; 0: none)")
     parser.add_argument("--ci", type=float, default=0.90, metavar="LEVEL", help="two-sided interval level (default 0.90)")
     parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
-    parser.add_argument("--method", choices=("auto", "mle", "probit"), default="auto",
-                        help="estimator: binomial stripe MLE, probit IRLS, or auto (default)")
+    parser.add_argument("--method", choices=METHOD_CHOICES, default="auto",
+                        help="capacity (IDA-style, censored MLE), msa (binomial stripe MLE), cloud (log-log demand "
+                             "regression + collapse), msa-firth (penalised stripe MLE, finite under separation), or "
+                             "auto (default: the first the data support; every curve names its method)")
     parser.add_argument("--sa-period", type=float, metavar="T", help="spectral period of sa_g, s (for the NRML IMT)")
 
 
@@ -80,10 +86,7 @@ def run(args) -> int:
     from fragility.tables import to_markdown
 
     if args.counts is not None:
-        im, n, k = read_counts_csv(args.counts)
-        est = fc.LognormalFragility(method=args.method, n_bootstrap=args.bootstrap, ci_level=args.ci,
-                                    random_state=args.seed).fit(im, k, n=n)
-        row = est.summary()
+        row = counts_curve(args)
         table = pd.DataFrame([dict(row, limit_state="counts", im_name="pga_g")])
         if args.export_dir:
             from fragility.exports import export_all
@@ -92,8 +95,8 @@ def run(args) -> int:
         if args.json:
             print_json({"curves": [fc.curve_record(row, with_keys=False)]})
         else:
-            cols = ["theta", "beta", "theta_se", "beta_se", "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed",
-                    "identifiable", "reason"]
+            cols = ["method", "theta", "beta", "theta_se", "beta_se", "theta_boot_lo", "theta_boot_hi", "n_cases",
+                    "n_exceed", "identifiable", "method_reason"]
             print(to_markdown(table[cols]), end="")
         return 0
 
@@ -119,12 +122,39 @@ def run(args) -> int:
             "n_excluded": {str(m): n for m, n in curveset.exceedance.n_excluded.items()},
             "limits": {name: {"column": ls.column, "members": list(ls.members), "limit": ls.limit, "unit": ls.unit,
                               "source": ls.source} for name, ls in curveset.exceedance.limits.items()},
-            "notes": notes,
+            "notes": curveset.notes + notes,
         })
     else:
-        cols = ["model", "limit_state", "speed_kmh", "theta", "beta", "theta_se", "beta_se",
-                "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "identifiable", "reason"]
+        cols = ["model", "limit_state", "speed_kmh", "method", "theta", "beta", "theta_se", "beta_se",
+                "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap", "identifiable"]
         print(to_markdown(table[cols]), end="")
-        for note in notes:
+        for row in table.to_dict("records"):
+            print(f"Model {row['model']} {row['limit_state']}: {row['method_reason']}")
+        for note in curveset.notes + notes:
             print(f"note: {note}")
     return 0
+
+
+def counts_curve(args) -> dict:
+    """The fragility-table row of a counts CSV: the stripe MLE, or the Firth estimate under separation."""
+    from fragility import curves as fc
+    from fragility.errors import UserInputError
+    from fragility.stats.methods import MSA_ESTIMATORS, bound_text
+
+    if args.method in ("capacity", "cloud"):
+        raise UserInputError(f"--method {args.method} needs the case maxima of a results directory; "
+                             f"stripe counts support msa, msa-firth or auto")
+    im, n, k = read_counts_csv(args.counts)
+    options = {"n_bootstrap": args.bootstrap, "ci_level": args.ci, "random_state": args.seed}
+    first = "msa" if args.method == "auto" else args.method
+    fits = []
+    for name in dict.fromkeys((first, "msa-firth")):
+        est = fc.LognormalFragility(method=MSA_ESTIMATORS[name], **options).fit(im, k, n=n)
+        fits.append(est)
+        if est.identifiable_ and 0 < est.n_exceed_ < est.n_cases_:
+            why = "requested" if args.method == name else "first method the stripe counts support"
+            if len(fits) > 1:
+                why += f"; {first} could not be fitted ({fits[0].reason_})"
+            return dict(est.summary(), method="msa" if name in ("mle", "probit") else name,
+                        method_reason=f"{name}: {why}")
+    return dict(fits[0].summary(), method="bound", method_reason=f"bound: {bound_text(fits[0])}")

@@ -51,14 +51,16 @@ def curves_summary(out, campaign) -> dict | None:
         curveset = fit_curves(results, limits=campaign.limit_states(), n_bootstrap=0)
     except Exception as exc:  # the summary is a convenience: never fail a finished run over it
         return {"error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
-    cols = ["model", "limit_state", "speed_kmh", "theta", "beta", "n_cases", "n_exceed", "identifiable"]
-    return {"table": curveset.table[cols]}
+    cols = ["model", "limit_state", "speed_kmh", "method", "theta", "beta", "n_cases", "n_exceed", "max_stripe_gap"]
+    return {"table": curveset.table[cols], "notes": curveset.notes}
 
 
 def after_store(out, campaign, summary: dict, as_json: bool) -> dict:
     """What ``fragility run`` does once the store is complete; returns extra keys for the JSON.
 
-    Today: the curves summary. The report issue extends this (figures, tables, report).
+    The report (figures, tables, ``index.html``), then the curves summary: per model and limit
+    state the method that drew the curve, theta and beta, and the largest gap between the curve
+    and a stripe's observed fraction.
     """
     extra = {}
     if summary.get("status") != "complete":
@@ -75,11 +77,15 @@ def after_store(out, campaign, summary: dict, as_json: bool) -> dict:
         return extra
     table = curves["table"]
     extra["curves"] = table.to_dict("records")
+    extra["curves_notes"] = curves["notes"]
     if not as_json:
         from fragility.tables import to_markdown
 
-        print("\nfragility curves (median theta and dispersion beta in g; no bootstrap):")
+        print("\nfragility curves (median theta in g, dispersion beta; method per curve, see `fragility curves`; "
+              "no bootstrap):")
         print(to_markdown(table), end="")
+        for note in curves["notes"]:
+            print(f"note: {note}")
         print(f"\nnext: fragility curves {out} --bootstrap 200   (confidence intervals, exports)")
         print(f"      fragility compare {out}                  (Models 1-4 pair by pair)")
     return extra
