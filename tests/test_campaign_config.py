@@ -17,15 +17,18 @@ def problems_of(text: str) -> list[str]:
     return info.value.problems
 
 
-def test_default_campaign_is_el_centro_models_1_to_4():
+def test_default_campaign_has_record_to_record_variability():
+    """The built-in campaign: El Centro + 4 synthetic records (>= 3 distinct, issue 15), 4 stripes, Models 1-4."""
     c = default_campaign()
     assert c.name == "default"
     assert c.ground_motions.records == ("elcentro_1940_ns",)
+    assert [(s.kind, s.count) for s in c.ground_motions.synthetic] == [("clough_penzien", 2), ("gb50111", 2)]
+    assert c.n_records == 5
     assert c.models == (1, 2, 3, 4)
-    assert c.intensity.measure == "pga_g" and c.intensity.levels == (0.1, 0.2, 0.3, 0.4)
-    assert c.track.realizations == 3 and c.vehicle.speeds_kmh == (300.0,)
-    assert c.duration_s == 8.0 and c.batch_size == 64
-    assert c.n_cases == 4 * 3 * 4
+    assert c.intensity.measure == "pga_g" and c.intensity.levels == (0.15, 0.25, 0.35, 0.45)
+    assert c.track.realizations == 1 and c.vehicle.speeds_kmh == (300.0,)
+    assert c.duration_s == 6.0 and c.batch_size == 40
+    assert c.n_cases == 5 * 4 * 4
     assert load_campaign(None) == c
 
 
