@@ -84,14 +84,20 @@ def relative_differences(results: pd.DataFrame, pairs=None, columns=MAXIMA_COLUM
     """Summary of Delta_ab = (R_a - R_b)/R_b per model pair and maximum (overall, per wheel, per wheelset).
 
     ``pairs`` defaults to the neighbouring pairs of the models run (:func:`default_pairs`).
-    Quartiles are numpy's linear-interpolation percentiles. Cases with R_b = 0 have no relative
-    difference and are counted in ``n_zero_reference``; the Wilcoxon test uses every pair
+    Quartiles are numpy's linear-interpolation percentiles. A pair in which either case derailed
+    is left out and counted in ``n_derailed_pairs``: after a derailment the simulated forces and
+    lift describe no running train (their exceedance still counts, in :func:`decision_disagreement`).
+    Cases with R_b = 0 have no relative difference and are counted in ``n_zero_reference``; the Wilcoxon test uses every pair
     (R_a - R_b, zeros dropped). ``by`` adds grouping columns (e.g. ``("speed_kmh",)``).
     """
     by = list(by)
     rows = []
     for a, b in _present_pairs(results, pairs):
-        both = paired(results, a, b, columns)
+        flags = ["derailed"] if "derailed" in results.columns else []
+        both = paired(results, a, b, list(columns) + flags)
+        derailed = (both["derailed_a"].astype(bool) | both["derailed_b"].astype(bool)) if flags else \
+            pd.Series(False, index=both.index)
+        both = both[~derailed]
         groups = both.groupby(by, sort=True) if by else [((), both)]
         for key, sub in groups:
             key = key if isinstance(key, tuple) else (key,)
@@ -105,7 +111,8 @@ def relative_differences(results: pd.DataFrame, pairs=None, columns=MAXIMA_COLUM
                 row = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b, "index": col}
                 row.update(dict(zip(by, key)))
                 q = np.percentile(rel, [0, 25, 50, 75, 100]) if len(rel) else [np.nan] * 5
-                row.update(n_pairs=int(finite.sum()), n_zero_reference=int((finite & (rb == 0)).sum()),
+                row.update(n_pairs=int(finite.sum()), n_derailed_pairs=int(derailed.sum()),
+                           n_zero_reference=int((finite & (rb == 0)).sum()),
                            median=q[2], q25=q[1], q75=q[3], min=q[0], max=q[4],
                            mean=float(rel.mean()) if len(rel) else float("nan"),
                            wilcoxon_stat=w_stat, wilcoxon_p=w_p)

@@ -3,10 +3,12 @@
 :func:`build_report` reads a results store and writes, into a temporary folder that is moved
 into place at the end (nothing half-written on error):
 
-* fragility curves per limit state, Models 1–4 overlaid, bootstrap bands, stripe fractions
-  (:func:`fragility.curves.fit_curves`; a curve without a finite fit is marked not identifiable);
-* the Models 1–4 comparison tables (:mod:`fragility.compare`, rendered by :mod:`fragility.tables`)
-  and the distributions of Δ12, Δ23, Δ34 per index;
+* fragility curves per limit state, the models overlaid, bootstrap bands, stripe fractions, each
+  curve labelled with its method (:func:`fragility.curves.fit_curves`); limit states that no
+  model has an estimate for are a table of the bounds the stripes give instead of an empty panel;
+* the comparison tables of the models run, pair by pair (:mod:`fragility.compare`, rendered by
+  :mod:`fragility.tables`), the paired differences of theta and beta, and the distributions of
+  Δab per index;
 * the maximum indices per model against their limits (seed Table 3 style) and the maximum
   wheel-rail forces per wheelset and side (seed Fig. 18 style);
 * one representative case under every model, re-run with time histories (the store keeps only
@@ -177,7 +179,8 @@ def fragility_panels(curveset, n_grid: int = 200) -> dict:
 
 
 def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
-    """{column: {"Δab": per-case relative differences (R_a - R_b) / R_b}} (seed §4.2) over paired cases."""
+    """{column: {"Δab": per-case relative differences (R_a - R_b) / R_b}} (seed §4.2) over paired cases
+    in which neither case derailed (as :func:`fragility.compare.relative_differences`)."""
     from fragility.compare import paired
 
     models = {int(m) for m in results["model"].unique()}
@@ -187,16 +190,24 @@ def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
         for a, b in pairs:
             if a not in models or b not in models:
                 continue
-            both = paired(results, a, b, [col])
+            both = paired(results, a, b, [col, "derailed"])
             ra, rb = both[f"{col}_a"].to_numpy(float), both[f"{col}_b"].to_numpy(float)
-            keep = np.isfinite(ra) & np.isfinite(rb) & (rb != 0)
+            running = ~(both["derailed_a"].to_numpy(bool) | both["derailed_b"].to_numpy(bool))
+            keep = running & np.isfinite(ra) & np.isfinite(rb) & (rb != 0)
             out[col][f"Δ{a}{b}"] = (ra[keep] - rb[keep]) / rb[keep]
     return out
 
 
+def running_cases(results: pd.DataFrame) -> pd.DataFrame:
+    """The cases whose maxima describe a running train: neither diverged nor derailed (after a
+    derailment the simulated forces and lift are those of a wheelset off the rail)."""
+    return results[~results["diverged"].astype(bool) & ~results["derailed"].astype(bool)]
+
+
 def maxima_table(results: pd.DataFrame, limits) -> pd.DataFrame:
-    """Seed Table 3 style: the largest of each index per model (non-diverged cases) beside its limit."""
-    ok = results[~results["diverged"].astype(bool)]
+    """Seed Table 3 style: the largest of each index per model over the running cases beside its limit,
+    and the number of derailed cases per model."""
+    ok = running_cases(results)
     models = sorted(int(m) for m in results["model"].unique())
     rows = []
     for col, label, unit, ls in INDICES:
@@ -209,14 +220,19 @@ def maxima_table(results: pd.DataFrame, limits) -> pd.DataFrame:
         values = [row[f"Model {m}"] for m in models]
         row["exceeded by"] = ",".join(str(m) for m, v in zip(models, values) if v > limit) or "none"
         rows.append(row)
+    derailed = results[~results["diverged"].astype(bool)]
+    row = {"index": "derailed cases", "unit": "-", "limit": float("nan")}
+    row.update({f"Model {m}": float(derailed.loc[derailed["model"] == m, "derailed"].sum()) for m in models})
+    row["exceeded by"] = ",".join(str(m) for m in models if row[f"Model {m}"] > 0) or "none"
+    rows.append(row)
     return pd.DataFrame(rows)
 
 
 def wheel_force_tables(results: pd.DataFrame) -> dict[str, pd.DataFrame]:
-    """Largest Fy and Fz (kN) per wheel (wheelset and side) per model over the non-diverged cases."""
+    """Largest Fy and Fz (kN) per wheel (wheelset and side) per model over the running cases."""
     from fragility.results_schema import WHEELS
 
-    ok = results[~results["diverged"].astype(bool)]
+    ok = running_cases(results)
     models = sorted(int(m) for m in results["model"].unique())
     out = {}
     for q in ("fy", "fz"):
@@ -297,7 +313,9 @@ class _Writer:
         paths = save_figure(fig, self.root / name, self.formats)
         self.report.items.append(Item(section, "figure", name, caption, [p.name for p in paths]))
 
-    def table(self, df: pd.DataFrame, name: str, section: str, caption: str, sections: dict | None = None) -> None:
+    def table(self, df: pd.DataFrame, name: str, section: str, caption: str, sections: dict | None = None,
+              shown: list | None = None) -> None:
+        """Write ``df`` as Markdown, CSV and LaTeX (or ``sections`` of tables); the page shows ``shown`` columns."""
         from fragility.report_html import table_html
         from fragility.tables import render, render_sections
 
@@ -314,7 +332,8 @@ class _Writer:
             for key, sub in sections.items():
                 (self.root / f"{name}_{key}.csv").write_text(render(sub, "csv"), encoding="utf-8")
                 files.append(f"{name}_{key}.csv")
-        self.report.items.append(Item(section, "table", name, caption, files, html=table_html(df)))
+        self.report.items.append(Item(section, "table", name, caption, files,
+                                      html=table_html(df if shown is None else df[shown])))
 
 
 def _fragility_section(w: _Writer, curveset, limits) -> None:
@@ -361,7 +380,9 @@ def _fragility_section(w: _Writer, curveset, limits) -> None:
                             "identifiable", "reason", "method_reason"]]
     w.table(table, "fragility_table", "Fragility curves",
             "Fragility parameters per model and limit state: the method, median θ (g), dispersion β, their "
-            "bootstrap intervals, and the largest gap between the curve and a stripe's observed fraction.")
+            "bootstrap intervals, and the largest gap between the curve and a stripe's observed fraction (the "
+            "files add why each method was chosen).",
+            shown=[c for c in table.columns if c not in ("im_name", "reason", "method_reason", "identifiable")])
 
 
 def _comparison_section(w: _Writer, results, curveset, limits) -> None:
@@ -379,11 +400,11 @@ def _comparison_section(w: _Writer, results, curveset, limits) -> None:
     tables = {"relative_differences": rel,
               "disagreement": decision_disagreement(results, pairs, limits=limits),
               "median_differences": medians}
-    overview = rel[rel["index"].isin(columns)][["delta", "index", "n_pairs", "median", "q25", "q75", "min", "max",
-                                                "wilcoxon_p"]]
+    overview = rel[rel["index"].isin(columns)][["delta", "index", "n_pairs", "n_derailed_pairs", "median", "q25", "q75",
+                                                "min", "max", "wilcoxon_p"]]
     w.table(overview, "comparison", "Models comparison",
             f"Relative differences Δab = (Ra − Rb)/Rb of the maxima for {deltas_text} (median, quartiles, range, "
-            "paired Wilcoxon p). The files hold every index, the per-stripe decision disagreement (exact McNemar) "
+            "paired Wilcoxon p; pairs with a derailed case left out and counted). The files hold every index, the per-stripe decision disagreement (exact McNemar) "
             "and the paired-bootstrap differences of the fragility medians and dispersions.", sections=tables)
     w.table(medians[["delta", "limit_state", "method_a", "method_b", "theta_a", "theta_b", "diff", "diff_lo", "diff_hi",
                      "beta_a", "beta_b", "beta_diff", "beta_diff_lo", "beta_diff_hi"]],
@@ -396,22 +417,24 @@ def _comparison_section(w: _Writer, results, curveset, limits) -> None:
         plot_delta_box(ax, deltas[col], f"{label} ({col})")
     w.figure(fig, "model_differences", "Models comparison",
              f"Distributions of the relative differences {deltas_text} (%) of the case maxima per index, over "
-             "paired cases (same record, scale, irregularity sample and speed).")
+             "paired cases (same record, scale, irregularity sample and speed) in which neither case derailed.")
 
 
 def _maxima_section(w: _Writer, results, limits) -> None:
     from fragility.report_plots import new_figure, plot_grouped_bars
 
     w.table(maxima_table(results, limits), "max_indices", "Maximum indices",
-            "Largest safety indices per model over all non-diverged cases against their limits (seed Table 3 style).")
+            "Largest safety indices per model against their limits (seed Table 3 style), over the cases that neither "
+            "diverged nor derailed (after a derailment the forces are those of a wheelset off the rail); the last "
+            "row counts the derailed cases.")
     forces = wheel_force_tables(results)
     fig, axes = new_figure("wheel_forces", 2, 1)
     plot_grouped_bars(axes[0, 0], forces["fy"], "max lateral force Fy (kN)", "lateral wheel-rail force")
     plot_grouped_bars(axes[1, 0], forces["fz"], "max vertical force Fz (kN)", "vertical wheel-rail force")
     axes[1, 0].set_xlabel("wheelset and side (WS1 leading; L/R in the running direction)")
     w.figure(fig, "wheel_forces", "Maximum indices",
-             "Largest lateral and vertical wheel-rail forces per wheelset and side per model over all non-diverged "
-             "cases (seed Fig. 18 style).")
+             "Largest lateral and vertical wheel-rail forces per wheelset and side per model over the cases that "
+             "neither diverged nor derailed (seed Fig. 18 style).")
 
 
 def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
@@ -550,10 +573,11 @@ def _check_out(out: Path) -> None:
 
 
 def build_report(results_dir, out=None, formats=("png",), case_id: int | None = None, cases: bool = True,
-                 n_bootstrap: int = 200, random_state: int = 0) -> Report:
+                 n_bootstrap: int = 200, random_state: int = 0, method: str = "auto") -> Report:
     """Write the report of the results store ``results_dir`` into ``out`` (default reports/<name>).
 
-    ``cases=False`` leaves out the representative-case figures (no simulation). Parts that need
+    ``cases=False`` leaves out the representative-case figures (no simulation); ``method`` is the
+    fragility method of :func:`fragility.curves.fit_curves`. Parts that need
     what a store may lack (a record file, a simulatable case) are skipped with a note in
     ``Report.notes`` and in ``index.html``. UserInputError for a missing or malformed store.
     """
@@ -577,7 +601,8 @@ def build_report(results_dir, out=None, formats=("png",), case_id: int | None = 
     try:
         w = _Writer(tmp, formats, report)
         limits = limits_from_manifest(manifest)
-        curveset = fit_curves(results, limits=limits, n_bootstrap=n_bootstrap, random_state=random_state)
+        curveset = fit_curves(results, limits=limits, method=method, n_bootstrap=n_bootstrap,
+                              random_state=random_state)
         _fragility_section(w, curveset, limits)
         _comparison_section(w, results, curveset, limits)
         _maxima_section(w, results, limits)

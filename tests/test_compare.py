@@ -92,3 +92,23 @@ def test_renderers_md_csv_latex():
     tex = tables.to_latex(df, caption="Delta_12 & more")
     assert r"max\_qp & 0.225 & 4 \\" in tex and r"\begin{tabular}{lrr}" in tex and r"Delta\_12 \& more" in tex
     assert "-- & 2" in tex
+
+
+def test_derailed_pairs_leave_the_relative_differences_and_the_maxima():
+    """A derailed case's maxima (a wheelset off the rail: lift 1e33 in the store) enter no Delta and no maximum;
+    the pair is counted, and its exceedance still counts in the decision disagreement."""
+    from fragility.report import maxima_table
+
+    results = rs.synthetic_results({1: 0.3, 2: 0.3}, {1: 0.4, 2: 0.4}, n_records=3, n_irregularity=2, seed=4)
+    clean = cmp.relative_differences(results, [(1, 2)]).set_index("index")
+    hit = results.index[(results["model"] == 1)][0]
+    results.loc[hit, ["derailed", "max_qp", "max_wheel_lift_mm"]] = [True, 50.0, 1e33]
+    rel = cmp.relative_differences(results, [(1, 2)]).set_index("index")
+    assert rel.loc["max_qp", "n_derailed_pairs"] == 1
+    assert rel.loc["max_qp", "n_pairs"] == clean.loc["max_qp", "n_pairs"] - 1
+    assert rel.loc["max_wheel_lift_mm", "max"] < 1e3
+    table = maxima_table(results, {}).set_index("index")
+    assert table.loc["wheel lift", "Model 1"] < 1e3 and table.loc["Q/P", "Model 1"] < 50
+    assert table.loc["derailed cases", "Model 1"] == 1 and table.loc["derailed cases", "Model 2"] == 0
+    dis = cmp.decision_disagreement(results, [(1, 2)], limit_states=["qp"])
+    assert dis["n_a_unsafe"].sum() >= 1 and dis["n_pairs"].sum() == len(results) // 2

@@ -164,10 +164,12 @@ def test_maxima_table_matches_the_store(real_store, real_report):
 
     results = load_results(real_store)
     table = pd.read_csv(real_report.out / "max_indices.csv")
-    assert list(table["index"]) == ["Q/P", "ΔP/P", "ΣQ", "wheel lift"]
+    assert list(table["index"]) == ["Q/P", "ΔP/P", "ΣQ", "wheel lift", "derailed cases"]
     assert list(table["limit"][:3]) == [0.8, 0.8, 55.0]
+    running = results[~results["derailed"] & ~results["diverged"]]
     for m in (1, 2, 3, 4):
-        assert table.loc[0, f"Model {m}"] == pytest.approx(results.loc[results["model"] == m, "max_qp"].max())
+        assert table.loc[0, f"Model {m}"] == pytest.approx(running.loc[running["model"] == m, "max_qp"].max())
+        assert table.loc[4, f"Model {m}"] == results.loc[results["model"] == m, "derailed"].sum()
     rel = pd.read_csv(real_report.out / "comparison_relative_differences.csv")
     assert set(rel["delta"]) == {"Delta12", "Delta23", "Delta34"}
 

@@ -1,7 +1,7 @@
 """``fragility report``: figures, tables and a browsable index.html from a results directory.
 
     fragility report DIR [--out reports/NAME] [--formats png,pdf] [--case CASE_ID] [--no-case]
-                         [--bootstrap N] [--seed S] [--json]
+                         [--method M] [--bootstrap N] [--seed S] [--json]
 
 Only the standard library is imported at module level; ``run`` imports the implementation
 (:mod:`fragility.report`).
@@ -10,6 +10,8 @@ Only the standard library is imported at module level; ``run`` imports the imple
 from __future__ import annotations
 
 import argparse
+
+from fragility.commands.curves import METHOD_CHOICES
 
 HELP = "report of a results directory: fragility and comparison figures, tables, one case re-run, index.html"
 
@@ -26,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bootstrap", type=int, default=200, metavar="N",
                         help="bootstrap resamples of the confidence bands (default 200; 0: none)")
     parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
+    parser.add_argument("--method", choices=METHOD_CHOICES, default="auto",
+                        help="fragility method of the curves (default auto; see fragility curves --help)")
     parser.add_argument("--json", action="store_true", help="print one JSON object listing the files written")
 
 
@@ -34,7 +38,8 @@ def run(args) -> int:
     from fragility.report import build_report
 
     report = build_report(args.results_dir, out=args.out, formats=args.formats, case_id=args.case,
-                          cases=not args.no_case, n_bootstrap=args.bootstrap, random_state=args.seed)
+                          cases=not args.no_case, n_bootstrap=args.bootstrap, random_state=args.seed,
+                          method=args.method)
     if args.json:
         print_json(report.summary())
     else:
