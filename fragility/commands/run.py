@@ -17,7 +17,7 @@ import argparse
 import signal
 import sys
 
-HELP = "run a campaign (TOML; default: the built-in El Centro campaign) into a resumable results directory"
+HELP = "run a campaign (TOML; default: the built-in campaign, El Centro + 4 synthetic records) into a resumable results directory"
 
 EXIT_INTERRUPTED = 130
 
