@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, special, stats
+from scipy import optimize, special
 
 from fragility.errors import UserInputError
 from fragility.stats.bootstrap import group_codes, group_weights

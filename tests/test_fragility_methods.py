@@ -18,7 +18,7 @@ from scipy import optimize, stats
 from fragility import results_schema as rs
 from fragility.curves import LognormalFragility, fit_curves
 from fragility.stats.capacity import CapacityFragility, capacities, group_capacity
-from fragility.stats.cloud import CloudFragility, combined_proba
+from fragility.stats.cloud import CloudFragility
 from fragility.stats.firth import penalised_loglik, separation_bracket
 from fragility.stats.methods import CurveData, fit_limit_state
 
