@@ -9,7 +9,9 @@ per cent, and an absurd scale factor (> :data:`DERAIL_SCALE`) derails the case.
 
 It is importable by Dask workers (it lives in the package), and selectable from the command
 line with ``FRAGILITY_SIMULATOR=fragility.testing:fake_simulate_cases``;
-``FRAGILITY_FAKE_SLEEP_S`` makes each batch take that long (to test interrupts).
+``FRAGILITY_FAKE_SLEEP_S`` makes each batch take that long, and ``FRAGILITY_FAKE_GATE=PATH``
+holds every batch after the first until the file PATH exists (so a test can interrupt a run at a
+known point, not race a timer against it).
 """
 
 from __future__ import annotations
@@ -28,6 +30,9 @@ DERAIL_SCALE = 25.0
 #: model factors on the demands (Model 1 single point highest, as a placeholder)
 MODEL_FACTOR = {1: 1.08, 2: 1.0, 3: 0.97, 4: 0.95}
 SLEEP_ENV = "FRAGILITY_FAKE_SLEEP_S"
+GATE_ENV = "FRAGILITY_FAKE_GATE"
+#: how long a gated batch waits for its gate file before it goes on anyway (s)
+GATE_TIMEOUT_S = 120.0
 
 
 def _case_rng(row, model: bool = True) -> np.random.Generator:
@@ -69,6 +74,16 @@ def fake_case(row) -> dict:
     return out
 
 
+def _wait_for_gate(cases: pd.DataFrame) -> None:
+    """With $FRAGILITY_FAKE_GATE set, hold any batch but the first until that file exists."""
+    gate = os.environ.get(GATE_ENV)
+    if not gate or not len(cases) or "batch_id" not in cases or int(cases["batch_id"].min()) == 0:
+        return
+    deadline = time.monotonic() + GATE_TIMEOUT_S
+    while not os.path.exists(gate) and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
 def fake_simulate_cases(cases: pd.DataFrame, settings=None, progress=None, sleep_s: float | None = None) -> pd.DataFrame:
     """Stand-in for ``fragility.simulation.simulate_cases``: one output row per case.
 
@@ -77,6 +92,7 @@ def fake_simulate_cases(cases: pd.DataFrame, settings=None, progress=None, sleep
     """
     if sleep_s is None:
         sleep_s = float(os.environ.get(SLEEP_ENV, "0") or 0)
+    _wait_for_gate(cases)
     duration = float(cases["duration_s"].max()) if len(cases) else 0.0
     rows = []
     for half in (1, 2):

@@ -92,12 +92,14 @@ def test_bad_options_are_one_line(tmp_path):
 
 
 def test_sigint_mid_run_exits_130_and_resumes(tmp_path):
+    """SIGINT while batch 2 is held (the stand-in waits for a gate file that never comes): exit 130, batch 1
+    kept; the rerun resumes it. Deterministic: the signal is sent at a known point, not raced against a timer."""
     campaign = tmp_path / "small.toml"
     campaign.write_text(small_campaign_text())
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "fragility", "run", str(campaign), "--out", str(out), "--json"],
-                            env={**os.environ, **FAKE, "FRAGILITY_FAKE_SLEEP_S": "0.25"}, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            env={**os.environ, **FAKE, "FRAGILITY_FAKE_GATE": str(tmp_path / "gate")},
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not list(out.glob("batches/batch_*.parquet")):
         time.sleep(0.01)
@@ -106,6 +108,6 @@ def test_sigint_mid_run_exits_130_and_resumes(tmp_path):
     assert proc.returncode == 130, stderr
     assert "rerun the same command to resume" in stderr and stdout == ""
     n_done = len(list(out.glob("batches/batch_*.parquet")))
-    assert 1 <= n_done < 6
+    assert n_done == 1
     proc = fragility_run(campaign, "--out", out, "--json", env=FAKE)
     assert proc.returncode == 0 and json.loads(proc.stdout)["resumed_batches"] == n_done

@@ -75,8 +75,11 @@ run_campaign(parse_campaign_text(small_campaign_text()), sys.argv[1], show_progr
 
 
 def test_sigkill_mid_run_then_resume_equals_uninterrupted(reference, tmp_path):
+    """kill -9 while batch 2 is held (the stand-in waits for a gate file that never comes, so the kill lands at
+    a known point instead of racing the batches): batch 1 is kept whole, the resumed run equals an uninterrupted one."""
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-c", KILLED_RUN, str(out)])
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_RUN, str(out)],
+                            env={**os.environ, "FRAGILITY_FAKE_GATE": str(tmp_path / "gate")})
     seen_loader_states = set()
     try:
         deadline = time.monotonic() + 60
@@ -96,7 +99,7 @@ def test_sigkill_mid_run_then_resume_equals_uninterrupted(reference, tmp_path):
         proc.wait(30)
     assert proc.returncode == -signal.SIGKILL
     finished = sorted(p.name for p in (out / "batches").glob("batch_*.parquet"))
-    assert 1 <= len(finished) < N_BATCHES
+    assert len(finished) == 1
     partial = read_results_dir(out)  # every file the loader sees is whole
     assert len(partial) == 8 * len(finished)
     assert json.loads((out / "manifest.json").read_text())["status"] == "running"
