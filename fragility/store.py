@@ -252,24 +252,45 @@ class ResultsStore:
             f"use another --out, or --force to discard those results")
 
     def lock(self) -> None:
-        """Take the directory's run lock (one run per store at a time); UserInputError if held."""
+        """Take the directory's run lock (one run per store at a time); UserInputError if held.
+
+        The lock is an ``flock`` on ``.lock``, which :meth:`unlock` deletes; a lock file left by a
+        killed run holds no ``flock`` and is taken over. The file locked must still be the one at
+        the path (not one an unlocking run has just deleted), else the lock is taken again.
+        """
         try:
             import fcntl
         except ImportError:  # pragma: no cover - non-POSIX
             return
         self.root.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.root / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            raise UserInputError(f"--out {self.root} is in use by another fragility run") from None
+        path = self.root / LOCK
+        for _attempt in range(5):
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(fd)
+                raise UserInputError(f"--out {self.root} is in use by another fragility run") from None
+            try:
+                same = os.stat(path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)  # locked a file another run had just removed: lock the current one
+        else:  # pragma: no cover - five runs finishing in a row under us
+            raise UserInputError(f"--out {self.root}: could not take the run lock")
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         self._lock_fd = fd
 
     def unlock(self) -> None:
+        """Release the run lock and delete its file (a finished, failed or refused run leaves none)."""
         if self._lock_fd is not None:
+            try:
+                os.unlink(self.root / LOCK)
+            except FileNotFoundError:
+                pass
             os.close(self._lock_fd)
             self._lock_fd = None
 

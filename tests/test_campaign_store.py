@@ -229,3 +229,27 @@ def test_simulator_gets_resolved_records_and_settings(tmp_path):
     from fragility.records.io import load_record
 
     assert load_record(str(synthetic)).npts == 201
+
+
+def test_the_run_lock_is_removed_after_a_run_and_a_stale_one_is_taken_over(reference, tmp_path):
+    """A completed run leaves no .lock; a .lock left by a killed run (a file, no flock) is taken over and removed;
+    a run refused because another holds the flock says so in one line and leaves the holder's lock in place."""
+    import fcntl
+
+    out, _ = reference
+    assert not (out / ".lock").exists()
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    (stale / ".lock").write_text("12345\n")
+    assert run_campaign(small(), stale, simulate=fake_simulate_cases, show_progress=False)["status"] == "complete"
+    assert not (stale / ".lock").exists()
+    held = tmp_path / "held"
+    held.mkdir()
+    fd = os.open(held / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(UserInputError, match="in use by another fragility run"):
+            run_campaign(small(), held, simulate=fake_simulate_cases, show_progress=False)
+        assert (held / ".lock").exists()
+    finally:
+        os.close(fd)

@@ -143,7 +143,7 @@ def test_case_figures_come_from_re_running_the_case(real_store, real_report):
     from fragility.results_schema import read_manifest
     from fragility.store import load_results
 
-    assert sorted(p.name for p in real_store.iterdir() if p.name != ".lock") == ["batches", "cases.parquet",
+    assert sorted(p.name for p in real_store.iterdir()) == ["batches", "cases.parquet",
                                                                                   "manifest.json"]
     results = load_results(real_store)
     group = representative_group(results)
