@@ -1,4 +1,4 @@
-"""``fragility bench``: throughput, scaling, start-up and memory of the batch simulator (issue 9).
+"""``fragility bench``: throughput, scaling, start-up and memory of the batch simulator.
 
 Every measurement runs in its own process (:mod:`fragility.bench_worker`), because Taichi fixes
 backend and thread count at start-up and because the start-up is itself measured:
@@ -38,7 +38,7 @@ from pathlib import Path
 
 from fragility.errors import UserInputError
 
-#: targets of issue 9 (on a 2-core machine)
+#: the performance targets (on a 2-core machine; README, Performance)
 TARGET_SIM_S_PER_WALL_S = 11.0       # at 512 cases: a 512-case x 20 s campaign in 15 minutes
 TARGET_EFFICIENCY = 0.9              # for batches of 64 or more
 TARGET_EFFICIENCY_FROM_BATCH = 64

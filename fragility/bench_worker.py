@@ -33,7 +33,7 @@ import resource
 import sys
 import time
 
-#: the full-model case of the bench (issue 9): Model 4, El Centro NS at 0.3 g, 300 km/h
+#: the full-model case of the bench: Model 4, El Centro NS at 0.3 g, 300 km/h
 BENCH_MODEL = 4
 BENCH_RECORD = "elcentro_1940_ns"
 BENCH_PGA_G = 0.3

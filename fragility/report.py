@@ -262,38 +262,31 @@ def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: 
 def contact_snapshots(settings, histories: dict) -> list[dict]:
     """Contact state of the leading wheelset at each model's instant of peak |Fy| on wheel 1 left.
 
-    The recorded pose (wheelset and rails) is put into a state row and the static contact
-    solution redone (kernels.contact.solve_static); profiles are placed as the kernels place them.
+    The recorded pose (wheelset and rails) goes to :func:`fragility.simulation.wheelset_contact_states`,
+    which redoes the static contact solution and places the profiles as the kernels place them;
+    this function only chooses the instants and lays the result out for the figure (mm, kN).
     """
-    from fragility.simulation import _model_setup, leading_wheelset_state
-    from kernels import contact, contact_numpy
-    from kernels.contact_tables import C, zero_states
+    from fragility.simulation import wheelset_contact_states
 
-    tables = _model_setup(settings)["tables"]
     models = sorted(histories)
-    states = zero_states(len(models))
-    instants = []
-    for i, m in enumerate(models):
+    instants, rows = [], []
+    for m in models:
         h = histories[m]
         k = int(np.nanargmax(np.abs(h["fy_w1l"].to_numpy(float))))
         instants.append((float(h["t"].iloc[k]), float(h["fy_w1l"].iloc[k])))
-        states[i] = leading_wheelset_state(h.iloc[k])
-    sol = contact.solve_static(tables, states, np.asarray(models, np.int32))
+        rows.append(h.iloc[k])
     snaps = []
-    for i, m in enumerate(models):
-        for side in (0, 1):
-            sigma = 1.0 if side == 0 else -1.0
-            rail_y, rail_z, wy, wz = contact_numpy.placed_profiles(tables, states[i], side)
-            patches = []
-            for j in range(int(sol["counts"][i, side])):
-                c = sol["contacts"][i, side, j]
-                patches.append({"y": 1e3 * c[C["pos_y"]], "z": 1e3 * c[C["pos_z"]],
-                                "half_width": 1e3 * c[C["semi_axis_lateral"]], "angle": float(c[C["contact_angle"]]),
-                                "force_kN": 1e-3 * c[C["normal_force"]], "zone": int(c[C["zone"]])})
-            centre = 1e3 * sigma * tables.rail_y0
-            snaps.append({"model": m, "side": side, "sigma": sigma, "t": instants[i][0], "fy_kN": instants[i][1] / 1e3,
-                          "rail_y": 1e3 * rail_y, "rail_z": 1e3 * rail_z, "wheel_y": 1e3 * wy, "wheel_z": 1e3 * wz,
-                          "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0)})
+    for (m, side), state in wheelset_contact_states(settings, models, rows).items():
+        i = models.index(m)
+        sigma = 1.0 if side == 0 else -1.0
+        patches = [{"y": 1e3 * p["pos_y"], "z": 1e3 * p["pos_z"], "half_width": 1e3 * p["semi_axis_lateral"],
+                    "angle": p["contact_angle"], "force_kN": 1e-3 * p["normal_force"], "zone": p["zone"]}
+                   for p in state["patches"]]
+        centre = 1e3 * sigma * state["rail_y0"]
+        snaps.append({"model": m, "side": side, "sigma": sigma, "t": instants[i][0], "fy_kN": instants[i][1] / 1e3,
+                      "rail_y": 1e3 * state["rail_y"], "rail_z": 1e3 * state["rail_z"],
+                      "wheel_y": 1e3 * state["wheel_y"], "wheel_z": 1e3 * state["wheel_z"],
+                      "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0)})
     return snaps
 
 

@@ -25,16 +25,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from fragility.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re-exported: the IM names a case may carry
+from fragility.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
 from fragility.errors import UserInputError
 
 #: version of the column set below; bump it when a column changes meaning
 SCHEMA_VERSION = 1
-
-#: the four contact models of DESIGN.md §2
-MODELS = (1, 2, 3, 4)
-
-#: intensity measures a case may be scaled to (both in g)
-IM_NAMES = ("pga_g", "sa_g")
 
 WHEELS = tuple(f"w{i_ws}{side}" for i_ws in range(1, 5) for side in ("l", "r"))
 WHEELSETS = tuple(f"ws{i_ws}" for i_ws in range(1, 5))

@@ -90,8 +90,8 @@ def check_simulator(simulate=None) -> None:
         resolve_simulator(simulate)
         return
     if importlib.util.find_spec("fragility.simulation") is None:
-        raise UserInputError("the batch simulator (fragility.simulation) is not part of this build yet; "
-                             "nothing was run")
+        raise UserInputError("the batch simulator (fragility.simulation) is missing from this installation; "
+                             "reinstall the package (pip install .); nothing was run")
 
 
 def resolve_simulator(simulate=None):

@@ -229,6 +229,38 @@ def leading_wheelset_state(row) -> np.ndarray:
     return state
 
 
+#: contact-patch fields that :func:`wheelset_contact_states` returns (kernels.contact_tables.C names)
+PATCH_FIELDS = ("pos_y", "pos_z", "semi_axis_lateral", "contact_angle", "normal_force", "zone")
+
+
+def wheelset_contact_states(settings, models, rows) -> dict:
+    """The static contact solution of the leading wheelset at recorded instants, as plain arrays.
+
+    ``rows[i]`` maps ``ws1_<field>`` pose channels (as :func:`leading_wheelset_state` reads them)
+    of an instant simulated under ``models[i]``. Returns ``{(model, side): {"rail_y", "rail_z",
+    "wheel_y", "wheel_z"`` (placed profiles, m), ``"rail_y0"`` (nominal rail centre, m),
+    ``"patches"`` (one dict of :data:`PATCH_FIELDS` per contact, SI)``}}`` — what a report needs,
+    so that it never calls a kernel itself.
+    """
+    from kernels import contact, contact_numpy
+    from kernels.contact_tables import C, zero_states
+
+    tables = _model_setup(settings)["tables"]
+    states = zero_states(len(models))
+    for i, row in enumerate(rows):
+        states[i] = leading_wheelset_state(row)
+    sol = contact.solve_static(tables, states, np.asarray(models, np.int32))
+    out = {}
+    for i, m in enumerate(models):
+        for side in (0, 1):
+            rail_y, rail_z, wheel_y, wheel_z = contact_numpy.placed_profiles(tables, states[i], side)
+            patches = [{name: (int if name == "zone" else float)(sol["contacts"][i, side, j][C[name]])
+                        for name in PATCH_FIELDS} for j in range(int(sol["counts"][i, side]))]
+            out[(int(m), side)] = {"rail_y": rail_y, "rail_z": rail_z, "wheel_y": wheel_y, "wheel_z": wheel_z,
+                                   "rail_y0": float(tables.rail_y0), "patches": patches}
+    return out
+
+
 def peaks_table(res: dict, case_ids, wheel_load_N: float) -> pd.DataFrame:
     """Kernel peaks -> the results-schema columns (SI converted to kN / mm at this edge)."""
     from kernels import batch

@@ -342,16 +342,6 @@ def _advance(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(d
                             case_f[i, CF["t_stop"]] = t
 
 
-@ti.kernel
-def _track_probe(tp: ti.types.ndarray(dtype=ti.f64, ndim=1), X: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                 V: ti.types.ndarray(dtype=ti.f64, ndim=2), F: ti.types.ndarray(dtype=ti.f64, ndim=2)):
-    """Track internal forces for many displacement vectors (columns of the stiffness matrix)."""
-    for i in range(X.shape[0]):
-        for d in range(X.shape[1]):
-            F[i, d] = 0.0
-        track_forces(tp, X, V, F, i, 0)
-
-
 # ---------------------------------------------------------------------------------------------
 # host boundary
 # ---------------------------------------------------------------------------------------------

@@ -24,7 +24,8 @@ from kernels.layout import (FF_END, RAIL_NODE_DOF, RPHI, RTV, RTW, RV, RW, TP, V
 
 def track_stiffness(tp: np.ndarray) -> np.ndarray:
     """Stiffness matrix of the window track (DOFs FF_END ...), probed from the kernel's track forces."""
-    from kernels import batch, runtime
+    from kernels import runtime
+    from kernels.track_probe import track_probe
 
     runtime.init()
     n = int(tp[TP["n_nodes"]])
@@ -34,7 +35,7 @@ def track_stiffness(tp: np.ndarray) -> np.ndarray:
     X[np.arange(m), FF_END + np.arange(m)] = 1.0
     V = np.zeros_like(X)
     F = np.zeros_like(X)
-    batch._track_probe(tp, X, V, F)
+    track_probe(tp, X, V, F)
     return -F[:, FF_END:].T                       # K[:, j] = -F(e_j)
 
 

@@ -18,7 +18,7 @@ def problems_of(text: str) -> list[str]:
 
 
 def test_default_campaign_has_record_to_record_variability():
-    """The built-in campaign: El Centro + 4 synthetic records (>= 3 distinct, issue 15), 4 stripes, Models 1-4."""
+    """The built-in campaign: El Centro + 4 synthetic records (>= 3 distinct: record-to-record variability), 4 stripes, Models 1-4."""
     c = default_campaign()
     assert c.name == "default"
     assert c.ground_motions.records == ("elcentro_1940_ns",)

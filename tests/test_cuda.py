@@ -15,7 +15,7 @@ from fragility.config import CampaignError, parse_campaign_text
 from fragility.testing import fake_simulate_cases, small_campaign_text
 
 HERE = Path(__file__).parent
-#: relative agreement of CUDA and CPU results (issue 9); absolute floor for quantities that are 0
+#: relative agreement of CUDA and CPU results; absolute floor for quantities that are 0
 REL_TOL = 1e-9
 ABS_TOL = 1e-12
 

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 import pandas as pd
 
-#: relative gaps above this need an explanation (issue 8)
+#: relative gaps above this need an explanation in the validation report
 GAP_THRESHOLD = 0.20
 
 
