@@ -218,8 +218,7 @@ def test_auto_falls_back_to_firth_or_a_bound_and_says_why():
     """Separated stripes without IDA pairing -> msa-firth; nothing exceeding -> a bound 'theta > top stripe'."""
     sep = _separated_data()
     sep.groups = np.arange(20)   # every case its own group: no capacity per group
-    sep.ratio = np.where(sep.exceeded, 2.0, 0.5)
-    sep.ratio[:] = np.nan        # and no index ratio either (cloud cannot fit)
+    sep.ratio = np.full(20, np.nan)   # and no index ratio either (cloud cannot fit)
     safe = _separated_data(10.0)
     fits, chosen, note = fit_limit_state({1: sep, 2: safe}, "auto", {"n_bootstrap": 0, "ci_level": 0.9,
                                                                       "random_state": 0})
