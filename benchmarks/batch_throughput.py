@@ -1,7 +1,7 @@
 """Throughput, parallel scaling, contact search, start-up and memory of the batch simulator.
 
-The same measurements as ``fragility bench`` (implementation: fragility/bench.py, one process
-per measurement in fragility/bench_worker.py), runnable from a clone without installing:
+The same measurements as ``fragility bench`` (implementation: fragility/bench/suite.py, one process
+per measurement in fragility/bench/worker.py), runnable from a clone without installing:
 
     python benchmarks/batch_throughput.py [--quick] [--json] [--sizes 1,8,64,256,512]
                                           [--duration-s 0.02] [--threads 1,2] [--arch cpu|cuda]

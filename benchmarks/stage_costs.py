@@ -3,7 +3,7 @@
     python benchmarks/stage_costs.py [--cases 16] [--duration-s 0.1] [--repeats 3] [--json]
 
 One process, one Taichi thread, pinned to one CPU. The batch is the bench's full-model case
-(Model 4, El Centro NS at 0.3 g, 300 km/h, dt = 1e-4 s, fragility/bench_worker.py). Each stage
+(Model 4, El Centro NS at 0.3 g, 300 km/h, dt = 1e-4 s, fragility/bench/worker.py). Each stage
 set is timed as the CPU time of a ``duration_s`` batch minus that of a 2-step batch (start-up and
 the static solve cancel), divided by the extra case-steps; the smallest of ``repeats`` runs is
 kept. Stages are switched off through the kernel's ``profile_skip`` constant
@@ -42,9 +42,9 @@ def main(argv=None) -> int:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
-    from fragility.bench_worker import BENCH_PGA_G, BENCH_RECORD, bench_cases
+    from fragility.bench.worker import BENCH_PGA_G, BENCH_RECORD, bench_cases
     from fragility.records.io import load_record
-    from fragility.simulation import SimulationSettings, run_cases
+    from fragility.campaign.simulation import SimulationSettings, run_cases
     from kernels.batch import SKIP_CONTACT, SKIP_SUSPENSION, SKIP_TRACK
 
     settings = SimulationSettings(threads=1)

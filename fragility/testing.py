@@ -1,6 +1,6 @@
 """A deterministic stand-in for the batch simulator, for tests and dry runs of campaigns.
 
-:func:`fake_simulate_cases` has the contract of ``fragility.simulation.simulate_cases`` and
+:func:`fake_simulate_cases` has the contract of ``fragility.campaign.simulation.simulate_cases`` and
 produces plausible maxima without any physics: every output of a case is a pure function of
 its row (record, scale factor, intensity, irregularity seed, speed, model), so the same case
 gives the same numbers in any batch, process or executor. Demands grow with the intensity
@@ -23,7 +23,7 @@ import zlib
 import numpy as np
 import pandas as pd
 
-from fragility.results_schema import STATIC_WHEEL_LOAD_KN, WHEELS, WHEELSETS
+from fragility.campaign.schema import STATIC_WHEEL_LOAD_KN, WHEELS, WHEELSETS
 
 #: a scale factor above this derails the case (a record scaled absurdly)
 DERAIL_SCALE = 25.0
@@ -85,7 +85,7 @@ def _wait_for_gate(cases: pd.DataFrame) -> None:
 
 
 def fake_simulate_cases(cases: pd.DataFrame, settings=None, progress=None, sleep_s: float | None = None) -> pd.DataFrame:
-    """Stand-in for ``fragility.simulation.simulate_cases``: one output row per case.
+    """Stand-in for ``fragility.campaign.simulation.simulate_cases``: one output row per case.
 
     ``sleep_s`` (default $FRAGILITY_FAKE_SLEEP_S or 0) is spent in two halves, reporting
     progress after each, like a simulator advancing all cases in chunks of steps.

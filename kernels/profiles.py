@@ -14,7 +14,7 @@ negative for a concave (hollow) one, "as seen from the other body". The LMA trea
 throat R90 and flange root R14 are concave; every CHN60 head arc is convex
 (../shared/reference/physics_facts.md, "Read first" and §1–§2).
 
-This module is NumPy/SciPy only (no Taichi, no files): :mod:`fragility.profile_files` reads
+This module is NumPy/SciPy only (no Taichi, no files): :mod:`fragility.profiles.files` reads
 coordinate files and hands the points to :func:`profile_from_points`.
 """
 

@@ -18,7 +18,7 @@ def main(arch: str, out_path: str) -> int:
     import pandas as pd
 
     from fragility.records.io import load_record
-    from fragility.simulation import SimulationSettings, run_cases
+    from fragility.campaign.simulation import SimulationSettings, run_cases
 
     scale = 0.3 / load_record("elcentro_1940_ns").pga_g
     cases = pd.DataFrame({"case_id": range(4), "model": [1, 2, 3, 4], "record": ["elcentro_1940_ns"] * 4,

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from fragility.bench import BenchConfig, format_report, make_config, summarize
+from fragility.bench.suite import BenchConfig, format_report, make_config, summarize
 from fragility.jsonout import to_jsonable
 
 HEADLINE = {"sim_s_per_wall_s": float, "case_steps_per_s": float, "parallel_efficiency": float,
@@ -18,7 +18,7 @@ HEADLINE = {"sim_s_per_wall_s": float, "case_steps_per_s": float, "parallel_effi
 
 
 def fake_worker(threads: int, sizes, rate_1t: float = 5000.0, contact: bool = False) -> dict:
-    """What fragility.bench_worker prints, with made-up numbers (90 % efficiency on 2 threads)."""
+    """What fragility.bench.worker prints, with made-up numbers (90 % efficiency on 2 threads)."""
     rate = rate_1t * (1 if threads == 1 else 1.8)
     rows = [{"batch": n, "taichi_threads": 2, "steps_per_case": 200, "wall_s": n * 200 / rate,
              "case_steps_per_s": rate, "sim_s_per_wall_s": rate * 1e-4, "end_to_end_case_steps_per_s": 0.9 * rate,
@@ -116,8 +116,8 @@ def test_stage_switches_of_benchmarks_stage_costs_remove_their_forces():
     """benchmarks/stage_costs.py times the step with stages off (kernels.batch profile_skip). With the
     contact off no wheel-rail force ever acts (every max Fz and Fy is 0), while the same batch with
     nothing switched off carries the static wheel load (Fz > 60 kN)."""
-    from fragility.bench_worker import bench_cases
-    from fragility.simulation import SimulationSettings, run_cases
+    from fragility.bench.worker import bench_cases
+    from fragility.campaign.simulation import SimulationSettings, run_cases
     from kernels.batch import SKIP_CONTACT
 
     settings = SimulationSettings(threads=1)

@@ -4,10 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility.campaign import CASE_COLUMNS, build_case_table, irregularity_seeds, load_records
-from fragility.config import parse_campaign_text
+from fragility.campaign.cases import CASE_COLUMNS, build_case_table, irregularity_seeds, load_records
+from fragility.campaign.config import parse_campaign_text
 from fragility.records.spectra import calc_psa
-from fragility.records.units import G_MPS2
+from fragility.units import G_MPS2
 from fragility.testing import fake_simulate_cases, small_campaign_text
 
 KEY = ["record", "scale_factor", "irregularity_sample", "speed_kmh"]

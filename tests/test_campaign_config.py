@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from fragility.config import CampaignError, default_campaign, load_campaign, parse_campaign_text
+from fragility.campaign.config import CampaignError, default_campaign, load_campaign, parse_campaign_text
 from fragility.testing import small_campaign_text
 
 REPO = Path(__file__).resolve().parents[1]

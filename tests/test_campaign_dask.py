@@ -7,9 +7,9 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
-from fragility.config import parse_campaign_text  # noqa: E402
-from fragility.runner import process_cores, run_campaign, worker_threads  # noqa: E402
-from fragility.store import load_results  # noqa: E402
+from fragility.campaign.config import parse_campaign_text  # noqa: E402
+from fragility.campaign.runner import process_cores, run_campaign, worker_threads  # noqa: E402
+from fragility.campaign.store import load_results  # noqa: E402
 from fragility.testing import fake_simulate_cases, small_campaign_text  # noqa: E402
 
 

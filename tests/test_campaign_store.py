@@ -10,11 +10,12 @@ import time
 import pandas as pd
 import pytest
 
-from fragility.config import parse_campaign_text
+from fragility.campaign.config import parse_campaign_text
 from fragility.errors import UserInputError
-from fragility.results_schema import COLUMN_NAMES, read_results_dir
-from fragility.runner import run_campaign
-from fragility.store import atomic_write_text, load_results
+from fragility.campaign.schema import COLUMN_NAMES, read_results_dir
+from fragility.campaign.runner import run_campaign
+from fragility.campaign.store import load_results
+from fragility.files import atomic_write_text
 from fragility.testing import fake_simulate_cases, small_campaign_text
 
 N_BATCHES = 6  # small_campaign_text(): 12 groups of 4 models, 2 groups per batch
@@ -66,8 +67,8 @@ def test_rerun_of_a_finished_store_runs_nothing(reference, tmp_path):
 
 KILLED_RUN = """
 import sys
-from fragility.config import parse_campaign_text
-from fragility.runner import run_campaign
+from fragility.campaign.config import parse_campaign_text
+from fragility.campaign.runner import run_campaign
 from fragility.testing import fake_simulate_cases, small_campaign_text
 run_campaign(parse_campaign_text(small_campaign_text()), sys.argv[1], show_progress=False,
              simulate=lambda cases, settings, progress: fake_simulate_cases(cases, settings, progress, sleep_s=0.25))

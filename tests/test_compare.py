@@ -4,10 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility import compare as cmp
-from fragility import results_schema as rs
+from fragility.stats import compare as cmp
+from fragility.campaign import schema as rs
 from fragility import tables
-from fragility.curves import fit_curves
+from fragility.stats.curves import fit_curves
 
 # Q/P maxima of four paired cases (rec00 @ 0.2 g, rec00 @ 0.4 g, rec01 @ 0.2 g, rec01 @ 0.4 g)
 QP = {1: [0.5, 0.9, 0.63, 1.2], 2: [0.4, 0.75, 0.5, 1.0], 3: [0.4, 0.5, 0.6, 0.7], 4: [0.4, 0.5, 0.6, 0.7]}
@@ -97,7 +97,7 @@ def test_renderers_md_csv_latex():
 def test_derailed_pairs_leave_the_relative_differences_and_the_maxima():
     """A derailed case's maxima (a wheelset off the rail: lift 1e33 in the store) enter no Delta and no maximum;
     the pair is counted, and its exceedance still counts in the decision disagreement."""
-    from fragility.report import maxima_table
+    from fragility.report.builder import maxima_table
 
     results = rs.synthetic_results({1: 0.3, 2: 0.3}, {1: 0.4, 2: 0.4}, n_records=3, n_irregularity=2, seed=4)
     clean = cmp.relative_differences(results, [(1, 2)]).set_index("index")

@@ -81,7 +81,7 @@ def test_flange_instants_are_replayed_from_the_recorded_pose(tables):
     recorded), one above it a single joined zone whose hump lies below the approach."""
     import pandas as pd
 
-    from fragility.simulation import POSE_FIELDS
+    from fragility.campaign.simulation import POSE_FIELDS
     from fragility.validation import flange_replay
 
     _, gap0 = contact_numpy.vertical_gaps(tables, _pose(tables, 0.0)[0], 0)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fragility.config import CampaignError, parse_campaign_text
+from fragility.campaign.config import CampaignError, parse_campaign_text
 from fragility.testing import fake_simulate_cases, small_campaign_text
 
 HERE = Path(__file__).parent
@@ -91,7 +91,7 @@ def test_campaign_arch_setting_is_validated_and_not_hashed():
 
 
 def test_command_line_arch_overrides_the_campaign(tmp_path):
-    from fragility.runner import run_campaign
+    from fragility.campaign.runner import run_campaign
 
     seen = []
 

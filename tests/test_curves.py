@@ -10,8 +10,8 @@ import pytest
 from scipy import stats
 from scipy.special import ndtr
 
-from fragility import results_schema as rs
-from fragility.curves import LognormalFragility, fit_curves, irls_probit, lognormal_mean_std, start_values
+from fragility.campaign import schema as rs
+from fragility.stats.curves import LognormalFragility, fit_curves, irls_probit, lognormal_mean_std, start_values
 
 THETA, BETA = 0.45, 0.4
 IM = np.array([0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0])

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from fragility import cli
-from fragility import results_schema as rs
+from fragility.campaign import schema as rs
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from fragility import exceedance as ex
-from fragility import results_schema as rs
+from fragility.stats import limit_states as ex
+from fragility.campaign import schema as rs
 from fragility.errors import UserInputError
 
 

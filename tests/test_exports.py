@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility import exports
-from fragility import results_schema as rs
-from fragility.curves import fit_curves
+from fragility.stats import exports
+from fragility.campaign import schema as rs
+from fragility.stats.curves import fit_curves
 
 NS = {"n": "http://openquake.org/xmlns/nrml/0.5"}
 

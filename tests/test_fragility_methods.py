@@ -6,7 +6,7 @@ sampling error (|estimate - truth| < 3 SE) for draws from a known lognormal with
 (Klein & Moeschberger 2003 Eq. 3.5.1 likelihood); numpy.polyfit as a second least-squares
 implementation for the PSDM regression (Cornell et al. 2002 Eq. 5); a direct maximisation of
 the Firth-penalised likelihood (Firth 1993 Eq. 2) written here with scipy.stats and Nelder-Mead;
-and the synthetic demand model of fragility.results_schema.synthetic_results, whose demand is
+and the synthetic demand model of fragility.campaign.schema.synthetic_results, whose demand is
 a power law in IM with lognormal scatter, so capacity, cloud and stripe MLE share one true
 (theta, beta).
 """
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from scipy import optimize, stats
 
-from fragility import results_schema as rs
-from fragility.curves import LognormalFragility, fit_curves
+from fragility.campaign import schema as rs
+from fragility.stats.curves import LognormalFragility, fit_curves
 from fragility.stats.capacity import CapacityFragility, capacities, group_capacity
 from fragility.stats.cloud import CloudFragility
 from fragility.stats.firth import penalised_loglik, separation_bracket

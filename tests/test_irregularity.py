@@ -1,4 +1,4 @@
-"""Track irregularity spectra and samples (fragility.irregularity, physics_facts §5).
+"""Track irregularity spectra and samples (fragility.campaign.irregularity, physics_facts §5).
 
 Independent references, stated per test: the spectrum formulas written out here from the fact
 sheet, the closed-form band integral ∫S dΩ by scipy.integrate.quad, the fact sheet's reference RMS
@@ -20,7 +20,7 @@ from scipy.integrate import quad
 from scipy.signal import welch
 
 from fragility.errors import UserInputError
-from fragility.irregularity import (
+from fragility.campaign.irregularity import (
     COMPONENTS,
     HALF_RAIL_SPACING_M,
     IrregularitySample,

@@ -13,8 +13,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility import compare as cmp
-from fragility import results_schema as rs
+from fragility.stats import compare as cmp
+from fragility.campaign import schema as rs
 
 SUBSETS = {"one": (2,), "non_adjacent": (1, 4), "three": (1, 2, 4)}
 
@@ -36,7 +36,7 @@ def test_default_pairs_are_the_neighbouring_models_run():
 @pytest.mark.parametrize("shape", list(SUBSETS))
 def test_report_on_every_subset_shape(shape, tmp_path):
     """One model: no comparison (said in a note); two non-adjacent or three models: Delta14 / Delta12, Delta24."""
-    from fragility.report import build_report
+    from fragility.report.builder import build_report
 
     models = SUBSETS[shape]
     store, table = _store(tmp_path, models)
@@ -90,9 +90,9 @@ def test_compare_cli_on_models_1_and_4(tmp_path):
 
 def test_a_models_1_and_4_campaign_gets_a_full_report(tmp_path, monkeypatch):
     """`models = [1, 4]` through the runner (stand-in simulator), then the report: Delta14 everywhere, no error."""
-    from fragility.config import load_campaign
-    from fragility.report import after_run
-    from fragility.runner import run_campaign
+    from fragility.campaign.config import load_campaign
+    from fragility.report.builder import after_run
+    from fragility.campaign.runner import run_campaign
     from fragility.testing import small_campaign_text
 
     monkeypatch.setenv("FRAGILITY_SIMULATOR", "fragility.testing:fake_simulate_cases")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fragility.errors import UserInputError
-from fragility.profile_files import load_profile, write_simpack
+from fragility.profiles.files import load_profile, write_simpack
 from kernels import profiles
 
 

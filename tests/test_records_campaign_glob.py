@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from fragility.config import CampaignError, load_campaign
+from fragility.campaign.config import CampaignError, load_campaign
 from fragility.testing import small_campaign_text
 from test_records_formats import at2_lines, knet_counts, knet_file, signal
 

@@ -31,7 +31,7 @@ measure = "pga_g"
 levels = [0.2, 0.4]
 """
 LIMIT_STATES = ("qp", "dpp", "sum_q", "lift", "any")
-#: figure name -> its size kind in fragility.report_plots.FIGURE_SIZES
+#: figure name -> its size kind in fragility.report.plots.FIGURE_SIZES
 FIGURES = {**{f"fragility_{ls}": "fragility" for ls in LIMIT_STATES},
            "model_differences": "deltas", "wheel_forces": "wheel_forces", "case_forces": "case_forces",
            "case_contact": "case_contact", "case_lift": "case_lift", "case_contact_snapshot": "case_snapshot",
@@ -56,8 +56,8 @@ def links_of(index: Path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def real_store(tmp_path_factory):
-    from fragility.config import load_campaign
-    from fragility.runner import run_campaign
+    from fragility.campaign.config import load_campaign
+    from fragility.campaign.runner import run_campaign
 
     root = tmp_path_factory.mktemp("real")
     (root / "tiny.toml").write_text(TINY, encoding="utf-8")
@@ -69,7 +69,7 @@ def real_store(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def real_report(real_store):
-    from fragility.report import build_report
+    from fragility.report.builder import build_report
 
     out = real_store.parent / "report"
     return build_report(real_store, out=out, formats="png,pdf", n_bootstrap=50)
@@ -78,7 +78,7 @@ def real_report(real_store):
 @pytest.fixture(scope="module")
 def synthetic_store(tmp_path_factory):
     """A synthetic store (records not loadable) in which Model 4 exceeds no limit at all."""
-    from fragility.results_schema import (
+    from fragility.campaign.schema import (
         SYNTHETIC_LIMITS,
         synthetic_results,
         write_results_dir,
@@ -101,7 +101,7 @@ def synthetic_store(tmp_path_factory):
 def test_every_figure_is_written_non_empty_at_its_pixel_size(real_report):
     from matplotlib.image import imread
 
-    from fragility.report_plots import pixel_size
+    from fragility.report.plots import pixel_size
 
     out = real_report.out
     assert not [n for n in real_report.notes if not n.startswith("fragility:")]
@@ -139,9 +139,9 @@ def test_index_links_only_existing_files_and_shows_every_figure(real_report):
 
 def test_case_figures_come_from_re_running_the_case(real_store, real_report):
     """The store keeps maxima only; the representative case is simulated again under every model."""
-    from fragility.report import representative_group, rerun_case
-    from fragility.results_schema import read_manifest
-    from fragility.store import load_results
+    from fragility.report.builder import representative_group, rerun_case
+    from fragility.campaign.schema import read_manifest
+    from fragility.campaign.store import load_results
 
     assert sorted(p.name for p in real_store.iterdir()) == ["batches", "cases.parquet",
                                                                                   "manifest.json"]
@@ -160,7 +160,7 @@ def test_case_figures_come_from_re_running_the_case(real_store, real_report):
 
 
 def test_maxima_table_matches_the_store(real_store, real_report):
-    from fragility.store import load_results
+    from fragility.campaign.store import load_results
 
     results = load_results(real_store)
     table = pd.read_csv(real_report.out / "max_indices.csv")
@@ -175,7 +175,7 @@ def test_maxima_table_matches_the_store(real_store, real_report):
 
 
 def test_a_chosen_case_and_bad_options(real_store, tmp_path):
-    from fragility.report import build_report
+    from fragility.report.builder import build_report
 
     with pytest.raises(UserInputError, match="--case 999"):
         build_report(real_store, out=tmp_path / "r", case_id=999)
@@ -191,7 +191,7 @@ def test_a_chosen_case_and_bad_options(real_store, tmp_path):
 # ---------------------------------------------------------------------------------------------
 
 def test_model_without_exceedance_is_marked_not_identifiable(synthetic_store, tmp_path):
-    from fragility.report import build_report
+    from fragility.report.builder import build_report
 
     rep = build_report(synthetic_store, out=tmp_path / "rep", n_bootstrap=30)
     out = rep.out
@@ -215,7 +215,7 @@ def test_model_without_exceedance_is_marked_not_identifiable(synthetic_store, tm
 
 
 def test_fragility_plot_labels_each_curve_with_its_method_and_a_missing_fit_with_its_bound():
-    from fragility.report_plots import new_figure, plot_fragility
+    from fragility.report.plots import new_figure, plot_fragility
 
     _fig, axes = new_figure("fragility")
     grid = np.array([0.1, 0.2])
@@ -234,7 +234,7 @@ def test_fragility_plot_labels_each_curve_with_its_method_and_a_missing_fit_with
 
 
 def test_a_failing_part_leaves_no_half_written_report(synthetic_store, tmp_path, monkeypatch):
-    from fragility import report
+    from fragility.report import builder as report
 
     out = tmp_path / "rep"
     first = report.build_report(synthetic_store, out=out, cases=False, n_bootstrap=0)
@@ -251,7 +251,7 @@ def test_a_failing_part_leaves_no_half_written_report(synthetic_store, tmp_path,
 
 
 def test_after_run_skips_case_figures_for_a_stand_in_simulator(synthetic_store, tmp_path, monkeypatch):
-    from fragility.report import after_run
+    from fragility.report.builder import after_run
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("FRAGILITY_SIMULATOR", "fragility.testing:fake_simulate_cases")

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility import results_schema as rs
+from fragility.campaign import schema as rs
 from fragility.errors import UserInputError
 
 
@@ -16,7 +16,7 @@ def _small():
 
 
 def test_column_set_matches_the_issue():
-    """Issue 6 schema: 11 inputs, 7 overall maxima, 5 x 8 per-wheel, 4 per-wheelset maxima, 2 flags = 64."""
+    """The results schema: 11 inputs, 7 overall maxima, 5 x 8 per-wheel, 4 per-wheelset maxima, 2 flags = 64."""
     names = rs.COLUMN_NAMES
     assert len(names) == 11 + 7 + 5 * 8 + 4 + 2 == 64
     assert len(set(names)) == len(names)

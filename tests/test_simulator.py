@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility.model_params import load_model_params
-from fragility.simulation import SimulationSettings, run_cases
+from fragility.campaign.params import load_model_params
+from fragility.campaign.simulation import SimulationSettings, run_cases
 
 ELCENTRO_PGA_G = 0.31882
 
@@ -117,7 +117,7 @@ def test_track_stiffness_is_symmetric_and_positive_definite():
 def test_window_length_does_not_change_peak_forces():
     """Doubling the window margins behind and ahead of the car changes the peak wheel-rail forces of a
     seismic case by less than 2 % (the vehicle-induced track response is local)."""
-    import fragility.simulation as sim
+    import fragility.campaign.simulation as sim
     from kernels.layout import TP
 
     cases = _seismic(1).assign(duration_s=0.5)

@@ -1,4 +1,4 @@
-"""The on-disk cache of static states (fragility/static_cache.py): a cached start equals a
+"""The on-disk cache of static states (fragility/campaign/static_cache.py): a cached start equals a
 recomputed one bit for bit, and a change of parameters is a different key."""
 
 import numpy as np
@@ -12,8 +12,8 @@ def _case():
 
 
 def test_cached_static_states_reproduce_the_computed_ones(tmp_path, monkeypatch):
-    import fragility.simulation as sim
-    from fragility import static_cache
+    import fragility.campaign.simulation as sim
+    from fragility.campaign import static_cache
     from kernels import statics
 
     monkeypatch.setenv(static_cache.CACHE_ENV, str(tmp_path))
@@ -36,7 +36,7 @@ def test_cached_static_states_reproduce_the_computed_ones(tmp_path, monkeypatch)
 
 
 def test_cache_key_follows_every_input():
-    from fragility import static_cache
+    from fragility.campaign import static_cache
 
     a = np.arange(5.0)
     b = a.copy()

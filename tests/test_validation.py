@@ -16,7 +16,7 @@ from fragility.records.sine import (
     sine_displacement_m,
     sine_record,
 )
-from fragility.records.units import G_MPS2
+from fragility.units import G_MPS2
 from fragility.validation import metrics
 from fragility.validation.comparison import (
     compare,

@@ -28,7 +28,7 @@ def seismic():
 @pytest.fixture(scope="module")
 def identical(seismic):
     """Every recorded flange pose replayed under Models 2-4 (fragility.validation.quantities)."""
-    from fragility.model_params import load_model_params
+    from fragility.campaign.params import load_model_params
     from fragility.validation.quantities import two_point_analysis
 
     return two_point_analysis(seismic, load_model_params("crh2", "crts2").vehicle)["identical_states"]
@@ -69,7 +69,7 @@ def test_flange_contacts_replayed_in_the_twin_hold_the_kernels_zone_count(seismi
     channels, holds as many zones as the Taichi kernel reported (max_contacts, Models 2–4); and where
     two-point contact is absent, the reason is the one the xfail above gives — in some instants both the
     throat and the root penetrate, joined through a hump lower than the approach."""
-    from fragility.model_params import load_model_params
+    from fragility.campaign.params import load_model_params
     from fragility.validation import flange_replay
 
     tables = flange_replay.replay_tables(load_model_params("crh2", "crts2").vehicle)

@@ -1,5 +1,5 @@
 """``fragility bench``: throughput, parallel scaling, contact search, start-up and memory of the
-batch simulator, each measurement in its own process (:mod:`fragility.bench`).
+batch simulator, each measurement in its own process (:mod:`fragility.bench.suite`).
 
     fragility bench [--json] [--quick] [--sizes 1,8,64,256,512] [--duration-s 0.02]
                     [--threads 1,2] [--contact-states N] [--arch cpu|cuda]
@@ -45,7 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     import math
 
-    from fragility.bench import format_report, make_config, run_bench
+    from fragility.bench.suite import format_report, make_config, run_bench
     from fragility.errors import UserInputError
     from fragility.jsonout import print_json
 

@@ -59,11 +59,11 @@ def run(args) -> int:
     if not 0.0 < args.ci < 1.0:
         raise UserInputError("--ci must lie between 0 and 1, e.g. 0.90")
 
-    from fragility import compare as cmp
-    from fragility.curves import fit_curves
-    from fragility.exceedance import load_limits, parse_limit_option
+    from fragility.stats import compare as cmp
+    from fragility.stats.curves import fit_curves
+    from fragility.stats.limit_states import load_limits, parse_limit_option
     from fragility.jsonout import print_json
-    from fragility.results_schema import read_results_dir
+    from fragility.campaign.schema import read_results_dir
     from fragility.tables import render_sections
 
     limits = load_limits(args.limits)

@@ -32,7 +32,7 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from fragility.jsonout import print_json
-    from fragility.static_contact import ContactRequest, format_table, solve_contact
+    from fragility.profiles.static_contact import ContactRequest, format_table, solve_contact
 
     req = ContactRequest(model=args.model, y_mm=args.y_mm, roll_rad=args.roll_rad, yaw_rad=args.yaw_rad,
                          load_kN=args.load_kN, dz_mm=args.dz_mm, speed_kmh=args.speed_kmh,

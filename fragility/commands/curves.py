@@ -54,7 +54,7 @@ def read_counts_csv(path: str):
     import numpy as np
     import pandas as pd
 
-    from fragility.curves import validate_counts
+    from fragility.stats.curves import validate_counts
     from fragility.errors import UserInputError
 
     try:
@@ -81,7 +81,7 @@ def run(args) -> int:
     _check_options(args)
     import pandas as pd
 
-    from fragility import curves as fc
+    from fragility.stats import curves as fc
     from fragility.jsonout import print_json
     from fragility.tables import to_markdown
 
@@ -89,7 +89,7 @@ def run(args) -> int:
         row = counts_curve(args)
         table = pd.DataFrame([dict(row, limit_state="counts", im_name="pga_g")])
         if args.export_dir:
-            from fragility.exports import export_all
+            from fragility.stats.exports import export_all
 
             export_all(table, args.export_dir)
         if args.json:
@@ -100,8 +100,8 @@ def run(args) -> int:
             print(to_markdown(table[cols]), end="")
         return 0
 
-    from fragility.exceedance import load_limits, parse_limit_option
-    from fragility.results_schema import read_results_dir
+    from fragility.stats.limit_states import load_limits, parse_limit_option
+    from fragility.campaign.schema import read_results_dir
 
     limits = load_limits(args.limits)
     extra = [parse_limit_option(text) for text in args.limit]
@@ -111,7 +111,7 @@ def run(args) -> int:
     table = curveset.table
     notes = []
     if args.export_dir:
-        from fragility.exports import export_all
+        from fragility.stats.exports import export_all
 
         export_all(table, args.export_dir, sa_period_s=args.sa_period)
         if (table["im_name"] == "sa_g").any() and args.sa_period is None:
@@ -137,7 +137,7 @@ def run(args) -> int:
 
 def counts_curve(args) -> dict:
     """The fragility-table row of a counts CSV: the stripe MLE, or the Firth estimate under separation."""
-    from fragility import curves as fc
+    from fragility.stats import curves as fc
     from fragility.errors import UserInputError
     from fragility.stats.methods import MSA_ESTIMATORS, bound_text
 

@@ -15,7 +15,7 @@ def run(args) -> int:
 
     from fragility.errors import UserInputError
     from fragility.jsonout import print_json
-    from fragility.profile_files import builtin_names, load_profile
+    from fragility.profiles.files import builtin_names, load_profile
 
     if not (args.step_mm > 0 and math.isfinite(args.step_mm)):
         raise UserInputError(f"--step-mm must be positive, got {args.step_mm}")

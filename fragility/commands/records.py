@@ -111,7 +111,7 @@ def _run_spectrum(args) -> int:
     from fragility.errors import UserInputError
     from fragility.jsonout import print_json
     from fragility.records.spectra import calc_response_spectrum
-    from fragility.records.units import G_MPS2
+    from fragility.units import G_MPS2
 
     if not 0.0 <= args.damping < 1.0:
         raise UserInputError(f"--damping must be in [0, 1), got {args.damping}")
@@ -153,26 +153,21 @@ def _plot_ax(ax, result):
 
 
 def _plot_spectrum(result, path) -> None:
-    import os
-
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from fragility.errors import UserInputError
+    from fragility.files import atomic_write
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     try:
         _plot_ax(ax, result)
         fig.tight_layout()
-        tmp = f"{path}.tmp.png"
         try:
-            fig.savefig(tmp, dpi=120)
-            os.replace(tmp, path)
+            atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120))
         except OSError as exc:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
             raise UserInputError(f"{path}: cannot write plot ({exc.strerror or exc})") from None
     finally:
         plt.close(fig)

@@ -4,7 +4,7 @@
                          [--method M] [--bootstrap N] [--seed S] [--json]
 
 Only the standard library is imported at module level; ``run`` imports the implementation
-(:mod:`fragility.report`).
+(:mod:`fragility.report.builder`).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from fragility.jsonout import print_json
-    from fragility.report import build_report
+    from fragility.report.builder import build_report
 
     report = build_report(args.results_dir, out=args.out, formats=args.formats, case_id=args.case,
                           cases=not args.no_case, n_bootstrap=args.bootstrap, random_state=args.seed,

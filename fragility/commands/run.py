@@ -44,8 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def curves_summary(out, campaign) -> dict | None:
     """Fragility curves of the store (no bootstrap) as a small table, or None when that fails."""
     try:
-        from fragility.curves import fit_curves
-        from fragility.store import load_results
+        from fragility.stats.curves import fit_curves
+        from fragility.campaign.store import load_results
 
         results = load_results(out)
         curveset = fit_curves(results, limits=campaign.limit_states(), n_bootstrap=0)
@@ -65,7 +65,7 @@ def after_store(out, campaign, summary: dict, as_json: bool) -> dict:
     extra = {}
     if summary.get("status") != "complete":
         return extra
-    from fragility.report import after_run
+    from fragility.report.builder import after_run
     extra.update(after_run(out, as_json))
     curves = curves_summary(out, campaign)
     if curves is None:
@@ -98,7 +98,7 @@ def _sigterm_as_interrupt(signum, frame):  # SLURM/PBS cancel with SIGTERM: stop
 def run(args) -> int:
     from pathlib import Path
 
-    from fragility.config import CampaignError, load_campaign
+    from fragility.campaign.config import CampaignError, load_campaign
 
     try:
         campaign = load_campaign(args.campaign)
@@ -108,7 +108,7 @@ def run(args) -> int:
         return 2
 
     from fragility.jsonout import print_json
-    from fragility.runner import run_campaign
+    from fragility.campaign.runner import run_campaign
 
     out = Path(args.out) if args.out else Path("results") / campaign.name
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
@@ -125,7 +125,7 @@ def run(args) -> int:
         print(f"results: {out}  ({summary['cases']} cases in {summary['batches']} batches, "
               f"{summary['resumed_batches']} resumed; {summary['derailed']} derailed, {summary['diverged']} diverged; "
               f"{summary['wall_s']:.1f} s)")
-        print(f"load them with: python -c \"from fragility.store import load_results; "
+        print(f"load them with: python -c \"from fragility.campaign.store import load_results; "
               f"print(load_results('{out}'))\"")
     extra = after_store(out, campaign, summary, args.json)
     if args.json:

@@ -24,7 +24,6 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     import math
-    import os
     import time
     from pathlib import Path
 
@@ -41,9 +40,10 @@ def run(args) -> int:
             raise UserInputError(msg)
     import pandas as pd
 
-    from fragility.irregularity import SPECTRA
+    from fragility.campaign.irregularity import SPECTRA
+    from fragility.campaign.simulation import SimulationSettings, run_cases
+    from fragility.files import atomic_write
     from fragility.jsonout import print_json
-    from fragility.simulation import SimulationSettings, run_cases
 
     if args.spectrum not in SPECTRA:
         raise UserInputError(f"unknown irregularity spectrum {args.spectrum!r} (choose {', '.join(SPECTRA)})")
@@ -67,9 +67,8 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     target = out / "timeseries.parquet"
-    tmp = out / "timeseries.parquet.tmp"
-    pd.concat(frames, ignore_index=True).to_parquet(tmp, index=False)
-    os.replace(tmp, target)
+    timeseries = pd.concat(frames, ignore_index=True)
+    atomic_write(target, lambda fh: timeseries.to_parquet(fh, index=False))
     keys = ("max_qp", "max_dpp", "max_sum_q_kN", "max_fy_kN", "max_fz_kN", "max_wheel_lift_mm", "max_contacts",
             "derailed", "diverged")
     rows = []

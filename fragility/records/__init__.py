@@ -2,7 +2,7 @@
 
 Modules, in the order data flows through them:
 
-- :mod:`~fragility.records.units`            g, m/s², cm/s² ↔ SI
+- :mod:`~fragility.units`            g, m/s², cm/s² ↔ SI
 - :mod:`~fragility.records.record`           :class:`Record`, the frozen in-memory record
 - :mod:`~fragility.records.textfile`         bytes -> lines: any encoding, any line ending
 - :mod:`~fragility.records.numeric`          free-format and Fortran fixed-width numbers
@@ -26,7 +26,7 @@ from fragility.records.processing import (bandpass, baseline_correct, calc_arias
                                           calc_velocity, resample, scale_to_pga, scale_to_sa)
 from fragility.records.record import Record
 from fragility.records.spectra import ResponseSpectrum, calc_psa, calc_response_spectrum, calc_sdof_response
-from fragility.records.units import G_MPS2
+from fragility.units import G_MPS2
 
 __all__ = [
     "Record", "G_MPS2", "load_record", "read_record", "read_at2", "read_two_column", "read_one_column",

@@ -32,7 +32,7 @@ from fragility.errors import UserInputError
 from fragility.records.numeric import FLOAT, fortran_format, parse_fixed
 from fragility.records.record import Record
 from fragility.records.textfile import TextLines, read_text_lines
-from fragility.records.units import TO_MPS2, canonical_units
+from fragility.units import TO_MPS2, canonical_units
 
 REAL_DT_INDEX = 62  # 1-based: "time increment (sec) of this data series" (Table 3)
 

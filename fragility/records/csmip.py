@@ -26,7 +26,7 @@ from fragility.errors import UserInputError
 from fragility.records.numeric import FLOAT, parse_float, parse_numbers, tokens_of
 from fragility.records.record import Record
 from fragility.records.textfile import TextLines, read_text_lines
-from fragility.records.units import TO_MPS2, canonical_units
+from fragility.units import TO_MPS2, canonical_units
 
 PEAK_REL_TOL = 0.01
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from fragility.errors import UserInputError
 from fragility.records.numeric import FLOAT
-from fragility.records.units import canonical_units
+from fragility.units import canonical_units
 
 _F = rf"({FLOAT})"
 _SEP = r"\s*(?:\(\s*(?:s|sec|hz)\s*\)|\[\s*(?:s|sec|hz)\s*\]|（\s*(?:s|秒|hz)\s*）)?\s*[:=：]?\s*"

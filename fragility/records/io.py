@@ -29,7 +29,7 @@ from fragility.records.peer import AT2_TITLE, parse_at2, parse_at2_header, read_
 from fragility.records.plain import PlainScan, parse_one_column, parse_two_column, read_one_column, read_two_column
 from fragility.records.record import Record
 from fragility.records.textfile import read_text_lines
-from fragility.records.units import G_MPS2, canonical_units, factor_to_mps2
+from fragility.units import G_MPS2, canonical_units, factor_to_mps2
 
 #: formats that carry one channel only (``channel`` other than 1 is an error)
 _SINGLE_CHANNEL = ("at2", "knet", "two-column", "one-column")

@@ -41,7 +41,7 @@ from fragility.errors import UserInputError
 from fragility.records.numeric import FLOAT, parse_float, parse_numbers
 from fragility.records.record import Record
 from fragility.records.textfile import TextLines, read_text_lines
-from fragility.records.units import TO_MPS2
+from fragility.units import TO_MPS2
 
 #: the 17 header labels, in order (spaces inside a label are optional when matching)
 LABELS = ("Origin Time", "Lat.", "Long.", "Depth. (km)", "Mag.", "Station Code", "Station Lat.",

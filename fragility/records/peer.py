@@ -20,18 +20,17 @@ show as blank lines in some tools still reads (the line numbers in messages are 
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from fragility.errors import UserInputError
+from fragility.files import atomic_write_text
 from fragility.records.numeric import FLOAT, parse_float, parse_numbers
 from fragility.records.record import Record
 from fragility.records.textfile import TextLines, read_text_lines
-from fragility.records.units import TO_MPS2, canonical_units
+from fragility.units import TO_MPS2, canonical_units
 
 _NPTS_NEW = re.compile(r"NPTS\s*=\s*(\d+)", re.IGNORECASE)
 _DT_NEW = re.compile(r"\bDT\s*=\s*(" + FLOAT + r")", re.IGNORECASE)
@@ -175,16 +174,5 @@ def write_at2(record: Record, path, header: str = "new", units: str | None = Non
     rows = [" ".join(f"{v: .16E}" for v in values[i:i + 5]) for i in range(0, values.size, 5)]
     text = "\n".join([AT2_TITLE, info or record.name,
                       f"ACCELERATION TIME SERIES IN UNITS OF {units_word}", npts_line, *rows]) + "\n"
-    return _write_atomic(Path(path), text)
+    return atomic_write_text(Path(path), text)
 
-
-def _write_atomic(path: Path, text: str) -> Path:
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path

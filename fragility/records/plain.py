@@ -26,7 +26,7 @@ from fragility.records import header_hints
 from fragility.records.numeric import parse_numbers, tokens_of
 from fragility.records.record import Record
 from fragility.records.textfile import TextLines, read_text_lines
-from fragility.records.units import TO_MPS2, canonical_units
+from fragility.units import TO_MPS2, canonical_units
 
 COMMENT_PREFIXES = ("#", "$", "%", "!", ";", "//")
 

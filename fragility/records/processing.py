@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from fragility.errors import UserInputError
+from fragility.units import G_MPS2
 
 
 def baseline_correct(acc, dt, order: int = 1) -> np.ndarray:
@@ -69,7 +70,7 @@ def calc_pgv(acc, dt) -> float:
     return float(np.max(np.abs(calc_velocity(acc, dt))))
 
 
-def calc_arias_intensity(acc, dt, g: float = 9.80665) -> float:
+def calc_arias_intensity(acc, dt, g: float = G_MPS2) -> float:
     """Arias intensity I_A = π/(2g) ∫ a² dt (Arias 1970), m/s for acc in m/s²."""
     acc = np.asarray(acc, dtype=float)
     trapezoid = getattr(np, "trapezoid", None) or np.trapz  # NumPy < 2 has only trapz

@@ -9,7 +9,7 @@ from typing import Mapping
 import numpy as np
 
 from fragility.errors import UserInputError
-from fragility.records.units import G_MPS2, canonical_units
+from fragility.units import G_MPS2, canonical_units
 
 
 def _frozen_array(values) -> np.ndarray:

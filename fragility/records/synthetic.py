@@ -22,7 +22,7 @@ import numpy as np
 
 from fragility.errors import UserInputError
 from fragility.records.record import Record
-from fragility.records.units import G_MPS2
+from fragility.units import G_MPS2
 
 
 @lru_cache(maxsize=None)

@@ -1,4 +1,4 @@
-"""Fragility estimators beyond the binomial stripe likelihood of :mod:`fragility.curves`.
+"""Fragility estimators beyond the binomial stripe likelihood of :mod:`fragility.stats.curves`.
 
 * :mod:`fragility.stats.capacity` — capacity (IDA-style) fragility: per input group the IM at
   which the index first reaches its limit, censored where it never or always does, lognormal MLE;

@@ -18,7 +18,7 @@ probability P_C(IM), a probit in ln IM fitted by the Jeffreys-penalised likeliho
 Without collapse the curve is exactly lognormal. With collapse it is not; theta is then the IM
 at which P = 0.5 and beta = (ln IM_84 - ln IM_16) / 2 (the lognormal with the same median and
 16/84 % points), and the exact curve is what is plotted and compared. Diverged cases are left out,
-as by every estimator (:mod:`fragility.exceedance`). Diagnostics: R^2 of the regression and the
+as by every estimator (:mod:`fragility.stats.limit_states`). Diagnostics: R^2 of the regression and the
 Shapiro–Wilk p-value of its residuals (Shapiro & Wilk 1965), so a user sees when ln r is not
 linear in ln IM or not normal about the line. Standard errors: OLS and the delta method without
 collapse (Var(sigma) ~ sigma^2 / (2 (n - 2))), the group bootstrap with it.
@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import special, stats
 
-from fragility.curves import start_values
+from fragility.stats.curves import start_values
 from fragility.stats.bootstrap import group_codes, group_weights
 from fragility.stats.firth import fit_firth
 from fragility.stats.fitbase import FitBase

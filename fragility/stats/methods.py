@@ -3,7 +3,7 @@
 Methods (each curve records the one that drew it):
 
 * ``capacity`` — group capacities, censored lognormal MLE (:mod:`fragility.stats.capacity`);
-* ``msa`` — the binomial stripe likelihood (Baker 2015, Eq. 11; :class:`fragility.curves.LognormalFragility`);
+* ``msa`` — the binomial stripe likelihood (Baker 2015, Eq. 11; :class:`fragility.stats.curves.LognormalFragility`);
 * ``cloud`` — log-log demand regression with a collapse term (:mod:`fragility.stats.cloud`);
 * ``msa-firth`` — the stripe likelihood with the Jeffreys (Firth) penalty, finite under
   separation (:mod:`fragility.stats.firth`);
@@ -69,7 +69,7 @@ def design_order(data: CurveData) -> tuple[str, tuple[str, ...]]:
 
 def fit_method(method: str, data: CurveData, options: dict, group_levels=None):
     """One curve fitted by ``method`` (not ``auto``); ``options``: n_bootstrap, ci_level, random_state."""
-    from fragility.curves import LognormalFragility
+    from fragility.stats.curves import LognormalFragility
     from fragility.stats.capacity import fit_capacity
     from fragility.stats.cloud import CloudFragility
 

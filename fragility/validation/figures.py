@@ -1,4 +1,4 @@
-"""Figures of the validation report (data prepared here, drawn by :mod:`fragility.report_plots`).
+"""Figures of the validation report (data prepared here, drawn by :mod:`fragility.report.plots`).
 
 1. ordinary running: K on the tread of WS1 left, Models 1 and 4 (seed Fig. 13c);
 2. El Centro: flange-region δ and F_N of Models 2 and 3 on the wheel that carries the largest
@@ -27,7 +27,7 @@ def _ids(table, group, model=None, seed=None):
 
 
 def stiffness_figure(runs):
-    from fragility.report_plots import new_figure, plot_histories
+    from fragility.report.plots import new_figure, plot_histories
 
     fig, axes = new_figure("case_lift")
     series = {}
@@ -42,7 +42,7 @@ def stiffness_figure(runs):
 
 
 def flange_figure(runs):
-    from fragility.report_plots import new_figure, plot_histories
+    from fragility.report.plots import new_figure, plot_histories
 
     t, h = runs.table, runs.histories
     best, best_fn = None, -1.0
@@ -70,7 +70,7 @@ def flange_figure(runs):
 
 
 def table3_figure(runs, limits: dict):
-    from fragility.report_plots import model_color, new_figure
+    from fragility.report.plots import model_color, new_figure
     from fragility.validation.seed_values import INDEX_LABELS, TABLE3
 
     b = runs.table[runs.table["group"] == "b"]
@@ -90,7 +90,7 @@ def table3_figure(runs, limits: dict):
 
 def sine_figure(runs):
     from fragility.records.sine import sine_displacement_m
-    from fragility.report_plots import new_figure
+    from fragility.report.plots import new_figure
 
     c = runs.table[runs.table["group"] == "c"]
     fig, axes = new_figure("case_contact", len(c), 2)
@@ -120,8 +120,8 @@ def flange_state_figure(runs, tables):
     """Seed Fig. 15: the recorded pose of Model 2's largest flange-region force (leading wheelset, case b)
     replayed in the NumPy twin: wheel and rail profiles with the Model 2 patches, and ΔZ along the wheel
     profile (seed Eq. 5: the zones are its runs below zero)."""
-    from fragility.report_plots import new_figure, plot_contact_snapshot
-    from fragility.simulation import leading_wheelset_state
+    from fragility.report.plots import new_figure, plot_contact_snapshot
+    from fragility.campaign.simulation import leading_wheelset_state
     from kernels import contact_numpy
 
     t, h = runs.table, runs.histories

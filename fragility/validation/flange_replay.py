@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from fragility.simulation import POSE_FIELDS, SimulationSettings, leading_wheelset_state
+from fragility.campaign.simulation import POSE_FIELDS, SimulationSettings, leading_wheelset_state
 from kernels import contact_numpy, contact_zones
 from kernels.contact_tables import Assembly, S, build_tables, zero_states
 

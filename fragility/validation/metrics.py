@@ -49,9 +49,9 @@ def delta_ranges(table: pd.DataFrame, pairs=((1, 2), (2, 3), (3, 4))) -> dict:
     """min and max of Δab = (R_a − R_b)/R_b over every wheel force maximum and sample (seed §4.2.1, Fig. 18).
 
     Pairs cases by irregularity sample (the same record and speed under every model) through
-    :func:`fragility.compare.relative_differences`.
+    :func:`fragility.stats.compare.relative_differences`.
     """
-    from fragility.compare import relative_differences
+    from fragility.stats.compare import relative_differences
 
     results = table.assign(irregularity_sample=table["irregularity_seed"], im_name="pga_g",
                            im=0.0, diverged=table["diverged"].astype(bool))
@@ -73,7 +73,7 @@ def verdicts(table: pd.DataFrame, limits: dict) -> pd.DataFrame:
     """Per model: the safety verdict of its median indices, and how many samples exceed any limit.
 
     ``limits``: index column -> limit value (a case is unsafe when an index is strictly above it,
-    as in :mod:`fragility.exceedance`).
+    as in :mod:`fragility.stats.limit_states`).
     """
     rows = []
     for m, sub in table.groupby("model"):
@@ -105,7 +105,7 @@ def vehicle_mass_kg(vehicle: dict) -> float:
 
 def sine_case_summary(row: pd.Series, history: pd.DataFrame, vehicle: dict) -> dict:
     """What a sine case shows: peak forces, lift, Q/P, ΣQ and the total lateral force against M·a."""
-    from fragility.records.units import G_MPS2
+    from fragility.units import G_MPS2
 
     peak_acc = (2 * np.pi * row["freq_hz"]) ** 2 * row["amplitude_m"]
     total = total_lateral_force_kN(history)

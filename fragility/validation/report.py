@@ -14,13 +14,11 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 import time
 from dataclasses import asdict
 from pathlib import Path
 
-from fragility.atomic_dir import move_into_place
+from fragility.files import staged_folder
 from fragility.errors import UserInputError
 from fragility.validation.comparison import (
     GAP_THRESHOLD,
@@ -49,7 +47,7 @@ def check_out(out: Path) -> None:
 
 
 def _limits() -> dict:
-    from fragility.exceedance import load_limits
+    from fragility.stats.limit_states import load_limits
 
     shipped = load_limits()
     return {shipped[k].column: float(shipped[k].limit) for k in ("qp", "dpp", "sum_q")}
@@ -158,8 +156,8 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
     """Compare ``runs`` with the seed and write the report folder ``out`` atomically; the JSON summary."""
     import pandas as pd
 
-    from fragility.model_params import load_model_params
-    from fragility.report_plots import save_figure
+    from fragility.campaign.params import load_model_params
+    from fragility.report.plots import save_figure
     from fragility.validation import figures
     from fragility.validation.flange_replay import replay_tables
     from fragility.validation.quantities import compared_quantities
@@ -174,9 +172,7 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
     lacking = missing_explanations(result["rows"])
     if lacking:  # a programming error: every large gap is explained where the row is made
         raise RuntimeError("gaps without an explanation: " + ", ".join(r.name for r in lacking))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
+    with staged_folder(out) as tmp:
         files = []
         for stem, fig in (("fig_stiffness_tread", figures.stiffness_figure(runs)),
                           ("fig_flange_region", figures.flange_figure(runs)),
@@ -201,8 +197,4 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
         }
         (tmp / "validation.md").write_text(_markdown(result, plan, files), encoding="utf-8")
         (tmp / MARKER).write_text(json.dumps(_jsonable(summary), indent=2), encoding="utf-8")
-        move_into_place(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return summary

@@ -6,7 +6,7 @@ b. El Centro NS scaled to PGA 0.3 g, 300 km/h, Models 1–4, several irregularit
 c. the Nishimura et al. (2009) sine cases of seed §5: five cycles of lateral track excitation,
    Model 4, no irregularities (a shaking-table set-up; :mod:`fragility.records.sine`).
 
-All cases go through :func:`fragility.simulation.run_cases` in one batch (the kernel runs the
+All cases go through :func:`fragility.campaign.simulation.run_cases` in one batch (the kernel runs the
 cases in parallel; shorter cases stop early). The sine records are written as PEER AT2 files into
 a temporary folder, because ``run_cases`` takes record names or record files.
 """
@@ -119,7 +119,7 @@ def run_validation(plan: ValidationPlan | None = None, progress=None) -> Validat
     """Simulate every case of ``plan`` (default :class:`ValidationPlan`) in one batch, with time histories."""
     import time
 
-    from fragility.simulation import SimulationSettings, run_cases
+    from fragility.campaign.simulation import SimulationSettings, run_cases
 
     plan = plan if plan is not None else ValidationPlan()
     plan.validate()

@@ -3,7 +3,7 @@
 A wheelset carrying the car's static wheel load (``fragility/data/vehicle_crh2.json``) at a lateral shift that puts the
 left wheel's contact on the segment pair the seed names: y = 0 (1:40 tread on the R300 crown),
 4 mm (R450 tread arc on R300), 9.2 mm (R14 flange root on the R13 gauge corner; contact angle about
-30°). Solved by :func:`fragility.static_contact.solve_contact`, once with signed curvatures
+30°). Solved by :func:`fragility.profiles.static_contact.solve_contact`, once with signed curvatures
 (concave wheel arcs, physics_facts 'Read first') and once with the seed's reading (all convex).
 """
 
@@ -22,8 +22,8 @@ SIGN_SLIP = ("The seed reads the concave LMA wheel arcs (R450 tread, R14 flange 
 
 def static_stiffness(model: int, y_mm: float, seed_signs: bool = False) -> dict:
     """K (N/m^1.5) and the segment pair of the left wheel's contact at lateral shift ``y_mm``."""
-    from fragility.model_params import load_model_params
-    from fragility.static_contact import ContactRequest, solve_contact
+    from fragility.campaign.params import load_model_params
+    from fragility.profiles.static_contact import ContactRequest, solve_contact
 
     params = load_model_params("crh2", "crts2")
     res = solve_contact(ContactRequest(model=model, y_mm=y_mm, load_kN=params.wheel_load_N / 1e3,

@@ -1,9 +1,9 @@
 """The results store: a directory that a campaign fills batch by batch and a rerun resumes.
 
-Layout (the batch files and the manifest are what :mod:`fragility.results_schema` reads)::
+Layout (the batch files and the manifest are what :mod:`fragility.campaign.schema` reads)::
 
     DIR/manifest.json                  campaign copy and hash, versions, timestamps, status
-    DIR/cases.parquet                  the case table (fragility.campaign.CASE_COLUMNS)
+    DIR/cases.parquet                  the case table (fragility.campaign.cases.CASE_COLUMNS)
     DIR/records/<name>.AT2             copies of the non-shipped records the cases use
     DIR/batches/batch_00000.parquet    one file per finished batch, exactly results_schema.COLUMNS
     DIR/batches/batch_00001.parquet.<random>.tmp    a batch being written (never read)
@@ -25,14 +25,14 @@ import json
 import os
 import platform
 import re
-import secrets
 import sys
 from pathlib import Path
 
 import pandas as pd
 
 from fragility.errors import UserInputError
-from fragility.results_schema import (COLUMN_NAMES, SCHEMA_VERSION, batch_files, read_manifest, read_results_dir,
+from fragility.files import atomic_write, atomic_write_text, fsync_dir
+from fragility.campaign.schema import (COLUMN_NAMES, SCHEMA_VERSION, batch_files, read_manifest, read_results_dir,
                                       validate_results)
 
 MANIFEST = "manifest.json"
@@ -71,47 +71,8 @@ def versions() -> dict:
 
 
 # ---------------------------------------------------------------------------------------------
-# atomic files
+# atomic files (the writes themselves: fragility.files)
 # ---------------------------------------------------------------------------------------------
-
-def fsync_dir(path: Path) -> None:
-    """Make a rename in ``path`` durable (no-op where directories cannot be opened)."""
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:  # pragma: no cover - e.g. Windows
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover - file systems without directory fsync
-        pass
-    finally:
-        os.close(fd)
-
-
-def atomic_write(path: str | Path, write) -> Path:
-    """Write ``path`` atomically: ``write(binary_file)`` fills a ``*.tmp`` sibling, then rename.
-
-    The temporary name carries a random part, so two writers of the same file (a Dask task run
-    twice) never share a temporary; the last rename wins and both wrote the same content.
-    """
-    path = Path(path)
-    tmp = path.with_name(f"{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp, "xb") as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    fsync_dir(path.parent)
-    return path
-
-
-def atomic_write_text(path: str | Path, text: str) -> Path:
-    return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
-
 
 def atomic_write_parquet(path: str | Path, table: pd.DataFrame) -> Path:
     import pyarrow as pa
@@ -315,7 +276,7 @@ class ResultsStore:
 
     def create(self, campaign, cases: pd.DataFrame, records=()) -> dict:
         """Write a fresh store: record copies, the case table, then the manifest (last)."""
-        from fragility.campaign import batch_ids
+        from fragility.campaign.cases import batch_ids
         from fragility.records.io import write_at2
 
         self._clear()
@@ -324,9 +285,7 @@ class ResultsStore:
             if rec.needs_copy:
                 path = self.root / rec.spec
                 path.parent.mkdir(parents=True, exist_ok=True)
-                write_at2(rec.record, path)
-                with open(path, "rb") as fh:  # write_at2 renames atomically; make the content durable
-                    os.fsync(fh.fileno())
+                write_at2(rec.record, path)  # atomic and fsynced (fragility.files)
         atomic_write_parquet(self.cases_path, cases)
         now = utc_now()
         manifest = {
@@ -372,7 +331,7 @@ def check_same_cases(stored: pd.DataFrame, fresh: pd.DataFrame, root) -> None:
 def load_results(path: str | Path, with_cases: bool = False) -> pd.DataFrame:
     """The whole store as one tidy DataFrame: case inputs beside their maxima and flags.
 
-    The rows are :func:`fragility.results_schema.read_results_dir` (every finished batch,
+    The rows are :func:`fragility.campaign.schema.read_results_dir` (every finished batch,
     validated, sorted by ``case_id``); ``with_cases`` adds the case-table columns that are not
     result columns (``group_id``, ``record_spec``, ``record_im``).
     """

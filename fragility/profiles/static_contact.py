@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from fragility.errors import UserInputError
-from fragility.profile_files import load_profile
+from fragility.profiles.files import load_profile
 
 
 @dataclass(frozen=True)

@@ -64,7 +64,7 @@ def load(name: str) -> dict | None:
 
 def save(name: str, arrays: dict) -> None:
     """Store ``arrays`` under ``name`` (atomic rename; silently skipped if the folder is not writable)."""
-    from fragility.store import atomic_write
+    from fragility.files import atomic_write
 
     d = cache_dir()
     try:

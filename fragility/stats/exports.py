@@ -12,24 +12,23 @@ Formats (written with the standard library only; neither pelicun nor OpenQuake i
 * OpenQuake NRML 0.5 ``fragilityModel`` with continuous ``logncdf`` functions, one file per
   limit state and IM. OpenQuake takes the mean and standard deviation of the IML itself (not of
   ln IML; OpenQuake engine manual, "Fragility Models"), so theta and beta are converted with
-  :func:`fragility.curves.lognormal_mean_std`. Curves without a fit are left out (an XML
+  :func:`fragility.stats.curves.lognormal_mean_std`. Curves without a fit are left out (an XML
   comment names them).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from fragility.curves import lognormal_mean_std
+from fragility.stats.curves import lognormal_mean_std
 from fragility.errors import UserInputError
+from fragility.files import atomic_write_text
 from fragility.jsonout import to_jsonable
 
 NRML_NS = "http://openquake.org/xmlns/nrml/0.5"
@@ -139,8 +138,8 @@ def export_all(curves: pd.DataFrame, out_dir: str | Path, sa_period_s: float | N
 
     Files: ``fragility_table.csv``, ``fragility_table.json``, ``pelicun_fragility.csv`` and
     ``nrml_fragility_<limit_state>_<im_name>.xml`` per limit state with a fit. Every text is
-    rendered first and each file is written to a temporary name and renamed, so a failure
-    leaves no half-written file behind.
+    rendered first and each file is written atomically (:func:`fragility.files.atomic_write_text`),
+    so a failure leaves no half-written file behind.
     """
     out = Path(out_dir)
     texts: dict[str, str] = {
@@ -161,19 +160,10 @@ def export_all(curves: pd.DataFrame, out_dir: str | Path, sa_period_s: float | N
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserInputError(f"cannot create export directory {out}: {exc.strerror}") from None
-    written, temps = [], []
+    written = []
     try:
         for name, text in texts.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=out)
-            temps.append(tmp)
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                fh.write(text)
-        for (name, _), tmp in zip(texts.items(), temps):
-            os.replace(tmp, out / name)
-            written.append(out / name)
+            written.append(atomic_write_text(out / name, text))
     except OSError as exc:
-        for tmp in temps:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
         raise UserInputError(f"cannot write exports to {out}: {exc.strerror}") from None
     return written

@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from fragility.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re-exported: the IM names a case may carry
-from fragility.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
+from fragility.campaign.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re-exported: the IM names a case may carry
+from fragility.campaign.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
 from fragility.errors import UserInputError
 
 #: version of the column set below; bump it when a column changes meaning

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from fragility.errors import UserInputError
-from fragility.results_schema import COLUMN_NAMES
+from fragility.campaign.schema import COLUMN_NAMES
 
 #: key columns copied from the results into the exceedance table
 KEY_COLUMNS = ("case_id", "model", "record", "irregularity_sample", "speed_kmh", "im_name", "im", "derailed")
@@ -95,6 +95,22 @@ def load_limits(path: str | Path | None = None) -> dict[str, LimitState]:
     except json.JSONDecodeError as exc:
         raise UserInputError(f"malformed limits file {origin}: {exc}") from None
     return _parse_limits(data, origin)
+
+
+def with_campaign_limits(specs: dict | None) -> dict[str, LimitState]:
+    """The shipped limit states with a campaign's own replacing or added to them.
+
+    ``specs`` maps a name to ``{"column", "limit", "unit", "description", "source"}``: the
+    ``limits`` table of a campaign file, as :meth:`fragility.campaign.config.Campaign.to_dict`
+    writes it and a results store's manifest keeps it.
+    """
+    limits = load_limits()
+    for name, spec in (specs or {}).items():
+        if not isinstance(spec, dict) or "column" not in spec or "limit" not in spec:
+            raise UserInputError(f"limit state {name!r}: expected a table with column and limit")
+        limits[name] = make_limit(name, spec["column"], spec["limit"], unit=spec.get("unit", "-"),
+                                  description=spec.get("description", ""), source=spec.get("source", "campaign"))
+    return limits
 
 
 def parse_limit_option(text: str) -> LimitState:

@@ -452,13 +452,13 @@ def fit_curves(results: pd.DataFrame, limits=None, extra_limits=(), limit_states
 
     ``method`` is one of :data:`fragility.stats.methods.METHODS` (``auto``: the first method
     the design supports for every model; a named method falls back, flagged, where it cannot
-    fit). Exceedance follows :func:`fragility.exceedance.evaluate` (derailed exceed, diverged
+    fit). Exceedance follows :func:`fragility.stats.limit_states.evaluate` (derailed exceed, diverged
     are excluded and counted in ``n_excluded``). Bootstrap groups are (record,
     irregularity_sample); within one (im_name, speed) every model, limit state and method uses
     the same group resamples. Every row names its ``method`` and ``method_reason``; ``notes``
     holds what a reader must know about the choice (e.g. models fitted by different methods).
     """
-    from fragility.exceedance import evaluate
+    from fragility.stats.limit_states import evaluate
     from fragility.stats.methods import METHODS, CurveData, fit_limit_state
 
     if method not in METHODS and method not in ("mle", "probit"):

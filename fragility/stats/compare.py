@@ -11,7 +11,7 @@ models (a, b) this module gives
   unsafe and model b safe and the reverse, with an exact McNemar test (the discordant counts
   against Binomial(n_a_only + n_b_only, 1/2), two-sided; McNemar 1947, exact form);
 * :func:`median_differences` — theta_a - theta_b (and relative) of the fitted fragility medians
-  with percentile intervals from the paired group bootstrap of :func:`fragility.curves.fit_curves`
+  with percentile intervals from the paired group bootstrap of :func:`fragility.stats.curves.fit_curves`
   (every model sees the same resample of records and irregularity samples).
 
 Everything returns tidy DataFrames; :mod:`fragility.tables` renders them.
@@ -24,7 +24,7 @@ import pandas as pd
 from scipy import stats
 
 from fragility.errors import UserInputError
-from fragility.results_schema import MAXIMA_COLUMNS, PAIR_KEYS
+from fragility.campaign.schema import MAXIMA_COLUMNS, PAIR_KEYS
 
 #: the model pairs of seed §4.2: Delta12, Delta23, Delta34 (what :func:`default_pairs` gives for Models 1-4)
 DEFAULT_PAIRS = ((1, 2), (2, 3), (3, 4))
@@ -134,9 +134,9 @@ def decision_disagreement(results: pd.DataFrame, pairs=None, limit_states=None, 
 
     ``n_a_only``: paired cases model a calls unsafe and model b safe; ``n_b_only`` the reverse;
     shares are of ``n_pairs``; ``mcnemar_p`` is the exact test of :func:`mcnemar_exact`.
-    Exceedance follows :func:`fragility.exceedance.evaluate` (diverged cases drop their pair).
+    Exceedance follows :func:`fragility.stats.limit_states.evaluate` (diverged cases drop their pair).
     """
-    from fragility.exceedance import evaluate
+    from fragility.stats.limit_states import evaluate
 
     exc = evaluate(results, limits, extra_limits)
     names = list(limit_states) if limit_states else exc.limit_state_names
@@ -163,7 +163,7 @@ def decision_disagreement(results: pd.DataFrame, pairs=None, limit_states=None, 
 def median_differences(curveset, pairs=None, ci_level=None) -> pd.DataFrame:
     """theta_a - theta_b, (theta_a - theta_b)/theta_b and beta_a - beta_b with paired bootstrap intervals.
 
-    ``curveset`` is a :class:`fragility.curves.CurveSet` fitted by any method; replicate r of
+    ``curveset`` is a :class:`fragility.stats.curves.CurveSet` fitted by any method; replicate r of
     model a and of model b come from the same group resample, so the intervals reflect the
     paired design. Only replicates where both fits exist are used (``n_bootstrap_ok``).
     ``method_a``/``method_b`` name what drew each curve (equal under ``auto`` unless its note
@@ -222,7 +222,7 @@ def _paired_differences(fa, fb, level: float) -> dict:
 def compare_models(results: pd.DataFrame, pairs=None, limit_states=None, n_bootstrap=200,
                    ci_level=0.90, random_state=0, limits=None, extra_limits=(), method="auto") -> dict[str, pd.DataFrame]:
     """The three comparison tables of a results table, keyed by name (``pairs``: see :func:`check_pairs`)."""
-    from fragility.curves import fit_curves
+    from fragility.stats.curves import fit_curves
 
     if results["model"].nunique() < 2:
         raise UserInputError("the results hold a single contact model; nothing to compare")

@@ -1,10 +1,10 @@
 """``fragility bench``: throughput, scaling, start-up and memory of the batch simulator.
 
-Every measurement runs in its own process (:mod:`fragility.bench_worker`), because Taichi fixes
+Every measurement runs in its own process (:mod:`fragility.bench.worker`), because Taichi fixes
 backend and thread count at start-up and because the start-up is itself measured:
 
 1. **cold** — a process whose Taichi offline cache (``TI_OFFLINE_CACHE_FILE_PATH``) and static
-   state cache (:mod:`fragility.static_cache`) are empty: the time from process start to the end
+   state cache (:mod:`fragility.campaign.static_cache`) are empty: the time from process start to the end
    of a first short batch (Models 1-4) is ``compile_cold_s``;
 2. **most threads** — a second process on the now filled cache: its start-up is
    ``start_warm_s``; then the full model (31-DOF CRH2, CRTS II track, Model 4, dt = 1e-4 s,
@@ -154,19 +154,19 @@ def machine_info() -> dict:
 # ---------------------------------------------------------------------------------------------
 
 def run_worker(spec: dict, cache_dir: str | None, what: str) -> dict:
-    """Run one :mod:`fragility.bench_worker` process and return its JSON (bad input re-raised)."""
+    """Run one :mod:`fragility.bench.worker` process and return its JSON (bad input re-raised)."""
     env = dict(os.environ)
     # the worker imports this very package, also where it runs from a clone without installing
     package_root = str(Path(__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH")) if p)
     if cache_dir is not None:
         # cold means cold for both caches: Taichi's compiled kernels and our static states
-        from fragility.static_cache import CACHE_ENV
+        from fragility.campaign.static_cache import CACHE_ENV
 
         env["TI_OFFLINE_CACHE_FILE_PATH"] = cache_dir
         env[CACHE_ENV] = os.path.join(cache_dir, "fragility-static")
     spec = dict(spec, t_spawn=time.time())
-    proc = subprocess.run([sys.executable, "-m", "fragility.bench_worker", json.dumps(spec)], check=False, env=env,
+    proc = subprocess.run([sys.executable, "-m", "fragility.bench.worker", json.dumps(spec)], check=False, env=env,
                           capture_output=True, text=True, timeout=WORKER_TIMEOUT_S)
     lines = proc.stdout.strip().splitlines()
     out = None

@@ -1,6 +1,6 @@
 """Plot helpers of the report: each takes an ``ax`` and prepared data and returns what it drew.
 
-Data are computed before plotting (:mod:`fragility.report`); nothing here reads files, fits
+Data are computed before plotting (:mod:`fragility.report.builder`); nothing here reads files, fits
 curves or runs the simulator. Figures are plain :class:`matplotlib.figure.Figure` objects
 (no pyplot state), saved by the Agg (PNG) or PDF canvas at :data:`DPI`, so a figure of
 ``FIGURE_SIZES[name]`` inches is exactly ``inches * DPI`` pixels.

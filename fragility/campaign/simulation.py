@@ -3,7 +3,7 @@
 :func:`simulate_cases` takes the rows of one batch (pandas), loads and scales their records,
 draws their irregularity samples from their seeds, hands NumPy arrays to
 :func:`kernels.batch.run_batch` and returns one tidy row per case with every maximum and flag
-of :mod:`fragility.results_schema`. Taichi is initialised lazily, on the calling thread.
+of :mod:`fragility.campaign.schema`. Taichi is initialised lazily, on the calling thread.
 """
 
 from __future__ import annotations
@@ -14,35 +14,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from fragility import static_cache
+from fragility.campaign import static_cache
 from fragility.errors import UserInputError
-from fragility.results_schema import WHEELS
+from fragility.campaign.schema import WHEELS
+from fragility.campaign.settings import SimulationSettings
 
 #: derived static states and contact tables, per (vehicle, track, wheel step) — computed once
 _CACHE: dict = {}
-
-
-@dataclass(frozen=True)
-class SimulationSettings:
-    dt_s: float = 1e-4
-    arch: str = "cpu"
-    threads: int | None = None
-    #: TB/T 3352-2014 is the spectrum of Chinese ballastless high-speed track (CRTS II); the German
-    #: low-interference spectrum (1.86 mm alignment RMS against 0.67 mm) makes this car run
-    #: flange to flange at 300 km/h even without ground motion
-    irregularity_spectrum: str = "chinese_ballastless"
-    vehicle: str = "crh2"
-    track: str = "crts2"
-    #: wheel profile sampling of the contact search (mm); 0.5 mm with the parabolic refinement
-    #: keeps penetrations exact for quadratic gaps (kernels/contact_numpy.py, step 5)
-    wheel_step_mm: float = 0.5
-    #: let the contact scan skip blocks of wheel samples that provably cannot touch the rail and normal
-    #: solves that provably cannot win (kernels.contact.scan_block_bound, normal_penetration_bound; same
-    #: contacts as the sample-by-sample scan, which False selects)
-    fast_contact_scan: bool = True
-    chunk_steps: int = 2000
-    #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
-    irregularity_ramp_m: float = 20.0
 
 
 @dataclass
@@ -69,7 +47,7 @@ def init_backend(arch: str = "cpu", threads: int | None = None) -> str:
 
 
 def _model_setup(settings: SimulationSettings):
-    from fragility.model_params import load_model_params
+    from fragility.campaign.params import load_model_params
     from kernels.contact_tables import Assembly, build_tables
 
     key = (settings.vehicle, settings.track, settings.wheel_step_mm, settings.fast_contact_scan)
@@ -136,7 +114,7 @@ IRREGULARITY_BANDS_M = {"german_low": (1.0, 120.0), "german_high": (1.0, 120.0),
 
 
 def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_length_m: float):
-    from fragility.irregularity import irregularity_arrays, sample_irregularity
+    from fragility.campaign.irregularity import irregularity_arrays, sample_irregularity
 
     step = 0.25
     lengths = cases["speed_kmh"].to_numpy(float) / 3.6 * cases["duration_s"].to_numpy(float) + car_length_m + 10.0

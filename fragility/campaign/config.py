@@ -46,7 +46,7 @@ DEFAULT_CAMPAIGN_ORIGIN = "<built-in default campaign>"
 
 def _irregularity_spectra() -> tuple[str, ...]:
     try:
-        from fragility.irregularity import SPECTRA
+        from fragility.campaign.irregularity import SPECTRA
     except ImportError:  # the irregularity module not in this build yet
         return ("german_low", "german_high", "chinese_ballastless")
     return tuple(SPECTRA)
@@ -206,19 +206,15 @@ class Campaign:
                 * len(self.vehicle.speeds_kmh) * len(self.models))
 
     def simulation_settings(self) -> dict:
-        """Keyword arguments of ``fragility.simulation.SimulationSettings`` fixed by the campaign."""
+        """Keyword arguments of ``fragility.campaign.simulation.SimulationSettings`` fixed by the campaign."""
         return {"dt_s": self.dt_s, "irregularity_spectrum": self.track.irregularity_spectrum,
                 "vehicle": self.vehicle.preset, "track": self.track.preset, "arch": self.simulation.arch}
 
     def limit_states(self) -> dict:
         """The shipped limit states with this campaign's limits replacing or added to them."""
-        from fragility.exceedance import load_limits, make_limit
+        from fragility.stats.limit_states import with_campaign_limits
 
-        limits = load_limits()
-        for lim in self.limits:
-            limits[lim.name] = make_limit(lim.name, lim.column, lim.limit, unit=lim.unit,
-                                          description=lim.description, source=lim.source)
-        return limits
+        return with_campaign_limits(self.to_dict()["limits"])
 
 
 def config_hash(canonical: dict) -> str:
@@ -510,7 +506,7 @@ def _record_files(entry, where: str, base_dir: Path, problems: _Problems) -> lis
     Files a folder or glob names are each read here (every problem reported at once); a single
     named file is read with the other records before the run.
     """
-    from fragility.records.units import canonical_units
+    from fragility.units import canonical_units
 
     spec = _read_table({"path": entry} if isinstance(entry, str) else entry, where, _FILE_FIELDS, problems)
     if spec["path"] is None:
@@ -660,7 +656,7 @@ def _intensity(table: dict, problems: _Problems) -> IntensityConfig | None:
 def _limits(table: dict, problems: _Problems) -> tuple[LimitConfig, ...] | None:
     out = []
     for name, entry in table.items():
-        from fragility.exceedance import make_limit
+        from fragility.stats.limit_states import make_limit
 
         where = f"limits.{name}"
         if not isinstance(entry, dict):

@@ -4,9 +4,9 @@
 into place at the end (nothing half-written on error):
 
 * fragility curves per limit state, the models overlaid, bootstrap bands, stripe fractions, each
-  curve labelled with its method (:func:`fragility.curves.fit_curves`); limit states that no
+  curve labelled with its method (:func:`fragility.stats.curves.fit_curves`); limit states that no
   model has an estimate for are a table of the bounds the stripes give instead of an empty panel;
-* the comparison tables of the models run, pair by pair (:mod:`fragility.compare`, rendered by
+* the comparison tables of the models run, pair by pair (:mod:`fragility.stats.compare`, rendered by
   :mod:`fragility.tables`), the paired differences of theta and beta, and the distributions of
   Δab per index;
 * the maximum indices per model against their limits (seed Table 3 style) and the maximum
@@ -17,22 +17,20 @@ into place at the end (nothing half-written on error):
 * the records (acceleration, response spectrum) and irregularity samples (seed Figs. 11, 12);
 * ``index.html`` with every figure and table, captions and the campaign metadata (offline).
 
-The data of every figure is computed here; :mod:`fragility.report_plots` only draws.
+The data of every figure is computed here; :mod:`fragility.report.plots` only draws.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from fragility.atomic_dir import move_into_place
+from fragility.files import staged_folder
 from fragility.errors import UserInputError
 
 #: intensity of the default representative stripe, g
@@ -83,21 +81,14 @@ class Report:
 
 def limits_from_manifest(manifest: dict):
     """The shipped limit states with the campaign's own limits (manifest ``campaign.limits``) on top."""
-    from fragility.exceedance import load_limits, make_limit
+    from fragility.stats.limit_states import with_campaign_limits
 
-    limits = load_limits()
-    for name, spec in ((manifest.get("campaign") or {}).get("limits") or {}).items():
-        try:
-            limits[name] = make_limit(name, spec["column"], spec["limit"], unit=spec.get("unit", "-"),
-                                      description=spec.get("description", ""), source=spec.get("source", ""))
-        except (KeyError, TypeError):
-            continue
-    return limits
+    return with_campaign_limits((manifest.get("campaign") or {}).get("limits"))
 
 
 def simulation_settings(manifest: dict):
     """The simulator settings the campaign ran with (manifest ``campaign``), defaults elsewhere."""
-    from fragility.simulation import SimulationSettings
+    from fragility.campaign.simulation import SimulationSettings
 
     camp = manifest.get("campaign") or {}
     kw = {}
@@ -115,7 +106,7 @@ def simulation_settings(manifest: dict):
 
 def record_specs(results_dir: Path, results: pd.DataFrame) -> dict[str, str]:
     """Record name -> what the simulator loads (shipped name or absolute path of the store's copy)."""
-    from fragility.store import CASES, ResultsStore
+    from fragility.campaign.store import CASES, ResultsStore
 
     specs = {str(r): str(r) for r in results["record"].unique()}
     cases_path = results_dir / CASES
@@ -132,7 +123,7 @@ def representative_group(results: pd.DataFrame, case_id: int | None = None) -> p
 
     Default: the stripe nearest :data:`DEFAULT_CASE_IM_G`, lowest case id there.
     """
-    from fragility.results_schema import PAIR_KEYS
+    from fragility.campaign.schema import PAIR_KEYS
 
     ok = results[~results["diverged"].astype(bool)]
     if case_id is None:
@@ -180,8 +171,8 @@ def fragility_panels(curveset, n_grid: int = 200) -> dict:
 
 def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
     """{column: {"Δab": per-case relative differences (R_a - R_b) / R_b}} (seed §4.2) over paired cases
-    in which neither case derailed (as :func:`fragility.compare.relative_differences`)."""
-    from fragility.compare import paired
+    in which neither case derailed (as :func:`fragility.stats.compare.relative_differences`)."""
+    from fragility.stats.compare import paired
 
     models = {int(m) for m in results["model"].unique()}
     out = {}
@@ -230,7 +221,7 @@ def maxima_table(results: pd.DataFrame, limits) -> pd.DataFrame:
 
 def wheel_force_tables(results: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """Largest Fy and Fz (kN) per wheel (wheelset and side) per model over the running cases."""
-    from fragility.results_schema import WHEELS
+    from fragility.campaign.schema import WHEELS
 
     ok = running_cases(results)
     models = sorted(int(m) for m in results["model"].unique())
@@ -244,7 +235,7 @@ def wheel_force_tables(results: pd.DataFrame) -> dict[str, pd.DataFrame]:
 def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: pd.DataFrame):
     """Re-run the group's cases with time histories; returns (settings, {model: history DataFrame})."""
     from fragility.records.io import load_record
-    from fragility.simulation import run_cases
+    from fragility.campaign.simulation import run_cases
 
     specs = record_specs(results_dir, results)
     record = specs.get(str(group["record"].iloc[0]), str(group["record"].iloc[0]))
@@ -262,11 +253,11 @@ def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: 
 def contact_snapshots(settings, histories: dict) -> list[dict]:
     """Contact state of the leading wheelset at each model's instant of peak |Fy| on wheel 1 left.
 
-    The recorded pose (wheelset and rails) goes to :func:`fragility.simulation.wheelset_contact_states`,
+    The recorded pose (wheelset and rails) goes to :func:`fragility.campaign.simulation.wheelset_contact_states`,
     which redoes the static contact solution and places the profiles as the kernels place them;
     this function only chooses the instants and lays the result out for the figure (mm, kN).
     """
-    from fragility.simulation import wheelset_contact_states
+    from fragility.campaign.simulation import wheelset_contact_states
 
     models = sorted(histories)
     instants, rows = [], []
@@ -301,7 +292,7 @@ class _Writer:
         self.root, self.formats, self.report = root, tuple(formats), report
 
     def figure(self, fig, name: str, section: str, caption: str) -> None:
-        from fragility.report_plots import save_figure
+        from fragility.report.plots import save_figure
 
         paths = save_figure(fig, self.root / name, self.formats)
         self.report.items.append(Item(section, "figure", name, caption, [p.name for p in paths]))
@@ -309,7 +300,7 @@ class _Writer:
     def table(self, df: pd.DataFrame, name: str, section: str, caption: str, sections: dict | None = None,
               shown: list | None = None) -> None:
         """Write ``df`` as Markdown, CSV and LaTeX (or ``sections`` of tables); the page shows ``shown`` columns."""
-        from fragility.report_html import table_html
+        from fragility.report.html import table_html
         from fragility.tables import render, render_sections
 
         files = []
@@ -330,7 +321,7 @@ class _Writer:
 
 
 def _fragility_section(w: _Writer, curveset, limits) -> None:
-    from fragility.report_plots import new_figure, plot_fragility
+    from fragility.report.plots import new_figure, plot_fragility
 
     panels = fragility_panels(curveset)
     speeds = sorted({key[1] for key in panels})
@@ -379,8 +370,8 @@ def _fragility_section(w: _Writer, curveset, limits) -> None:
 
 
 def _comparison_section(w: _Writer, results, curveset, limits) -> None:
-    from fragility.compare import decision_disagreement, default_pairs, median_differences, relative_differences
-    from fragility.report_plots import new_figure, plot_delta_box
+    from fragility.stats.compare import decision_disagreement, default_pairs, median_differences, relative_differences
+    from fragility.report.plots import new_figure, plot_delta_box
 
     if results["model"].nunique() < 2:
         w.report.notes.append("Models comparison skipped: the results hold a single contact model")
@@ -414,7 +405,7 @@ def _comparison_section(w: _Writer, results, curveset, limits) -> None:
 
 
 def _maxima_section(w: _Writer, results, limits) -> None:
-    from fragility.report_plots import new_figure, plot_grouped_bars
+    from fragility.report.plots import new_figure, plot_grouped_bars
 
     w.table(maxima_table(results, limits), "max_indices", "Maximum indices",
             "Largest safety indices per model against their limits (seed Table 3 style), over the cases that neither "
@@ -431,7 +422,7 @@ def _maxima_section(w: _Writer, results, limits) -> None:
 
 
 def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
-    from fragility.report_plots import new_figure, plot_contact_snapshot, plot_histories
+    from fragility.report.plots import new_figure, plot_contact_snapshot, plot_histories
 
     group = representative_group(results, case_id)
     key = group.iloc[0]
@@ -486,12 +477,12 @@ def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
 
 
 def _inputs_section(w: _Writer, results_dir, results, manifest) -> None:
-    from fragility.irregularity import sample_irregularity
+    from fragility.campaign.irregularity import sample_irregularity
     from fragility.records.io import load_record
     from fragility.records.spectra import calc_response_spectrum
-    from fragility.report_plots import new_figure, plot_lines
+    from fragility.report.plots import new_figure, plot_lines
+    from fragility.units import G_MPS2 as G
 
-    G = 9.80665
     specs = record_specs(results_dir, results)
     recs = []
     for name, spec in specs.items():
@@ -570,13 +561,13 @@ def build_report(results_dir, out=None, formats=("png",), case_id: int | None = 
     """Write the report of the results store ``results_dir`` into ``out`` (default reports/<name>).
 
     ``cases=False`` leaves out the representative-case figures (no simulation); ``method`` is the
-    fragility method of :func:`fragility.curves.fit_curves`. Parts that need
+    fragility method of :func:`fragility.stats.curves.fit_curves`. Parts that need
     what a store may lack (a record file, a simulatable case) are skipped with a note in
     ``Report.notes`` and in ``index.html``. UserInputError for a missing or malformed store.
     """
-    from fragility.curves import fit_curves
-    from fragility.report_html import write_index
-    from fragility.results_schema import read_manifest, read_results_dir
+    from fragility.stats.curves import fit_curves
+    from fragility.report.html import write_index
+    from fragility.campaign.schema import read_manifest, read_results_dir
 
     results_dir = Path(results_dir)
     results = read_results_dir(results_dir)
@@ -588,10 +579,8 @@ def build_report(results_dir, out=None, formats=("png",), case_id: int | None = 
         representative_group(results, case_id)  # raises the one-line error
     out = Path(out) if out is not None else default_out(results_dir)
     _check_out(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     report = Report(out=out, manifest=manifest)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
+    with staged_folder(out) as tmp:
         w = _Writer(tmp, formats, report)
         limits = limits_from_manifest(manifest)
         curveset = fit_curves(results, limits=limits, method=method, n_bootstrap=n_bootstrap,
@@ -612,10 +601,6 @@ def build_report(results_dir, out=None, formats=("png",), case_id: int | None = 
                                  ["report.json"]))
         (tmp / "report.json").write_text(json.dumps(_jsonable(report.summary()), indent=2), encoding="utf-8")
         write_index(tmp / "index.html", report, results_dir, results)
-        move_into_place(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return report
 
 
@@ -627,7 +612,7 @@ def _jsonable(obj):
 
 def after_run(out, as_json: bool) -> dict:
     """The report at the end of ``fragility run``: extra JSON keys; one-line note when it fails."""
-    from fragility.runner import SIMULATOR_ENV
+    from fragility.campaign.runner import SIMULATOR_ENV
 
     # a store made by a stand-in simulator (tests, benchmarks) is not re-run by the real one
     stand_in = bool(os.environ.get(SIMULATOR_ENV))

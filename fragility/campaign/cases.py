@@ -14,7 +14,7 @@ Rows are sorted group by group (record, level, irregularity sample, speed; then 
 batch holds ``batch_size // n_models`` whole groups, so no group is ever split across batches.
 
 Columns of the case table (the :data:`CASE_COLUMNS`): the input columns of
-:mod:`fragility.results_schema` (``case_id`` … ``duration_s``) plus ``group_id`` (the input
+:mod:`fragility.campaign.schema` (``case_id`` … ``duration_s``) plus ``group_id`` (the input
 group), ``record_spec`` (what the simulator loads: a shipped name, or ``records/<name>.AT2``
 relative to the results directory) and ``record_im`` (the unscaled record's PGA or Sa(T1), g).
 """
@@ -26,11 +26,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from fragility.config import SA_DAMPING, Campaign
+from fragility.campaign.config import SA_DAMPING, Campaign
 from fragility.errors import UserInputError
 from fragility.records.record import Record
-from fragility.records.units import G_MPS2
-from fragility.results_schema import INPUT_COLUMNS
+from fragility.units import G_MPS2
+from fragility.campaign.schema import INPUT_COLUMNS
 
 #: SeedSequence spawn-key streams under the master seed
 IRREGULARITY_STREAM = 0

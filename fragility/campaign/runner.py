@@ -18,9 +18,9 @@ simulator initialises it lazily inside the task, on the worker's only thread (wo
 thread each), with Taichi's own thread count set to the worker's share of its host's cores.
 
 The simulator is injectable (``simulate=``): any function with the contract of
-``fragility.simulation.simulate_cases`` — ``simulate(cases, settings, progress) -> DataFrame``
-with ``case_id`` and every maximum/flag column of :mod:`fragility.results_schema`. By default it
-is imported lazily from ``fragility.simulation``; the environment variable
+``fragility.campaign.simulation.simulate_cases`` — ``simulate(cases, settings, progress) -> DataFrame``
+with ``case_id`` and every maximum/flag column of :mod:`fragility.campaign.schema`. By default it
+is imported lazily from ``fragility.campaign.simulation``; the environment variable
 ``FRAGILITY_SIMULATOR=module:function`` names another (a surrogate, or
 ``fragility.testing:fake_simulate_cases`` for tests).
 """
@@ -34,32 +34,19 @@ import os
 import sys
 import time
 import uuid
-from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
 from fragility.errors import UserInputError
-from fragility.results_schema import COLUMN_NAMES, INPUT_COLUMNS
+from fragility.campaign.schema import COLUMN_NAMES, INPUT_COLUMNS
+from fragility.campaign.settings import SimulationSettings
 
 EXECUTORS = ("local", "dask")
 SIMULATOR_ENV = "FRAGILITY_SIMULATOR"
-DEFAULT_SIMULATOR = "fragility.simulation:simulate_cases"
+DEFAULT_SIMULATOR = "fragility.campaign.simulation:simulate_cases"
 #: the output columns a simulator must return (besides case_id)
 OUTPUT_COLUMNS = tuple(c for c in COLUMN_NAMES if c not in INPUT_COLUMNS)
-
-
-@dataclass(frozen=True)
-class StandInSettings:
-    """The fields of ``fragility.simulation.SimulationSettings``, for simulators other than the
-    default one (which get the real class when it is importable)."""
-
-    dt_s: float = 1e-4
-    arch: str = "cpu"
-    threads: int | None = None
-    irregularity_spectrum: str = "chinese_ballastless"
-    vehicle: str = "crh2"
-    track: str = "crts2"
 
 
 def process_cores() -> int:
@@ -89,8 +76,8 @@ def check_simulator(simulate=None) -> None:
     if simulate is not None or os.environ.get(SIMULATOR_ENV):
         resolve_simulator(simulate)
         return
-    if importlib.util.find_spec("fragility.simulation") is None:
-        raise UserInputError("the batch simulator (fragility.simulation) is missing from this installation; "
+    if importlib.util.find_spec("fragility.campaign.simulation") is None:
+        raise UserInputError("the batch simulator (fragility.campaign.simulation) is missing from this installation; "
                              "reinstall the package (pip install .); nothing was run")
 
 
@@ -104,16 +91,17 @@ def resolve_simulator(simulate=None):
 def make_settings(simulate, settings: dict):
     """The settings object for ``simulate``: its ``settings_class`` attribute if it has one, else
     the ``SimulationSettings`` of the module it comes from (the real simulator's, for
-    ``fragility.simulation.simulate_cases``), else :class:`StandInSettings`."""
+    ``fragility.campaign.simulation.simulate_cases``), else
+    :class:`fragility.campaign.settings.SimulationSettings`."""
     cls = getattr(simulate, "settings_class", None)
     if cls is None:
         module = sys.modules.get(getattr(simulate, "__module__", None) or "")
         cls = getattr(module, "SimulationSettings", None)
     if cls is None:
-        real = sys.modules.get("fragility.simulation")
+        real = sys.modules.get("fragility.campaign.simulation")
         if real is not None and getattr(real, "simulate_cases", None) is simulate:
             cls = real.SimulationSettings
-    return (cls or StandInSettings)(**settings)
+    return (cls or SimulationSettings)(**settings)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -150,7 +138,7 @@ def simulate_batch(root, batch_id: int, cases: pd.DataFrame, settings: dict, sim
     replaced by what it loads (a shipped name or an absolute record path); the written rows keep
     the record's name. ``progress(fraction, simulated_seconds)`` is passed on to the simulator.
     """
-    from fragility.store import ResultsStore
+    from fragility.campaign.store import ResultsStore
 
     t0 = time.perf_counter()
     store = ResultsStore(root)
@@ -313,8 +301,8 @@ def prepare(campaign, out, force: bool = False, simulate=None):
 
     Returns (records, cases, mode) with mode "new", "resume" or "replace".
     """
-    from fragility.campaign import build_case_table, load_records
-    from fragility.store import ResultsStore
+    from fragility.campaign.cases import build_case_table, load_records
+    from fragility.campaign.store import ResultsStore
 
     records = load_records(campaign)
     cases = build_case_table(campaign, records)
@@ -333,8 +321,8 @@ def run_campaign(campaign, out, *, executor: str = "local", workers: int | None 
     bad campaign, an unreadable record or a directory holding another campaign (without
     ``force``). An interrupt (KeyboardInterrupt) keeps every finished batch; rerun to resume.
     """
-    from fragility.campaign import batch_ids
-    from fragility.store import ResultsStore, check_same_cases
+    from fragility.campaign.cases import batch_ids
+    from fragility.campaign.store import ResultsStore, check_same_cases
 
     t0 = time.perf_counter()
     if executor not in EXECUTORS:
@@ -351,7 +339,7 @@ def run_campaign(campaign, out, *, executor: str = "local", workers: int | None 
     if arch is not None:
         settings["arch"] = arch            # the command line overrides the campaign's [simulation] arch
     if settings["arch"] != "cpu" and executor == "local" and simulate is None and not os.environ.get(SIMULATOR_ENV):
-        from fragility.simulation import init_backend
+        from fragility.campaign.simulation import init_backend
 
         init_backend(settings["arch"], threads)   # a missing GPU is refused before anything is written
 

@@ -1,5 +1,9 @@
-"""Acceleration units: names as they appear in files and on the command line, and their SI factor.
+"""Standard gravity and acceleration units: the one home of g for the whole project.
 
+Gravity is the standard acceleration of gravity, 9.80665 m/s² (3rd CGPM, 1901), everywhere: PGA
+in g, the static wheel load and the gravity load of the vehicle model all use :data:`G_MPS2`, so a
+record scaled to 0.30 g loads the car exactly as much as 0.30 of its weight. The names of
+acceleration units as they appear in files and on the command line map to their SI factor.
 Everything inside :mod:`fragility.records` is in m/s²; units are converted once, at the edge
 (reading, writing, printing).
 """

@@ -72,7 +72,7 @@ def _metadata(manifest: dict, results_dir, results: pd.DataFrame) -> str:
 
 
 def write_index(path: Path, report, results_dir, results: pd.DataFrame) -> Path:
-    """Write ``index.html`` for ``report`` (a :class:`fragility.report.Report`) at ``path``."""
+    """Write ``index.html`` for ``report`` (a :class:`fragility.report.builder.Report`) at ``path``."""
     root = Path(path).parent
     manifest = report.manifest
     title = f"Fragility report: {manifest.get('campaign_name', Path(results_dir).name)}"

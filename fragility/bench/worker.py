@@ -1,9 +1,9 @@
 """One process of ``fragility bench``: start Taichi, time what it is asked to, print one JSON line.
 
 Taichi fixes its backend and thread count when it starts, and the start-up itself is one of the
-measurements, so :mod:`fragility.bench` runs every configuration in a fresh interpreter:
+measurements, so :mod:`fragility.bench.suite` runs every configuration in a fresh interpreter:
 
-    python -m fragility.bench_worker '{"arch": "cpu", "threads": 2, "t_spawn": ..., ...}'
+    python -m fragility.bench.worker '{"arch": "cpu", "threads": 2, "t_spawn": ..., ...}'
 
 The spec (JSON, every key optional but ``t_spawn``):
 
@@ -77,7 +77,7 @@ def time_batch(n: int, duration_s: float, scale: float, settings) -> dict:
     """Simulate one bench batch; steady-state kernel rate and end-to-end rate (case-steps/s)."""
     from dataclasses import replace
 
-    from fragility.simulation import run_cases
+    from fragility.campaign.simulation import run_cases
 
     n_steps = round(duration_s / settings.dt_s)
     settings = replace(settings, chunk_steps=max(1, n_steps // LAUNCHES_PER_BATCH))
@@ -109,7 +109,7 @@ def batch_memory(n: int, scale: float, settings) -> dict:
     """
     import tracemalloc
 
-    from fragility.simulation import run_cases
+    from fragility.campaign.simulation import run_cases
 
     tracemalloc.start()
     try:
@@ -177,7 +177,7 @@ def pin_cpus(n: int) -> list[int]:
 
 def run(spec: dict) -> dict:
     from fragility.records.io import load_record
-    from fragility.simulation import (
+    from fragility.campaign.simulation import (
         SimulationSettings,
         _model_setup,
         init_backend,

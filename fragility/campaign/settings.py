@@ -1,0 +1,33 @@
+"""What a simulator is run with: time step, backend, parameter presets, contact-search options.
+
+One dataclass for every simulator: :func:`fragility.campaign.simulation.simulate_cases` reads all
+of it; a stand-in simulator (:mod:`fragility.testing`) gets the same object. Importing it loads
+neither Taichi nor the kernels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    dt_s: float = 1e-4
+    arch: str = "cpu"
+    threads: int | None = None
+    #: TB/T 3352-2014 is the spectrum of Chinese ballastless high-speed track (CRTS II); the German
+    #: low-interference spectrum (1.86 mm alignment RMS against 0.67 mm) makes this car run
+    #: flange to flange at 300 km/h even without ground motion
+    irregularity_spectrum: str = "chinese_ballastless"
+    vehicle: str = "crh2"
+    track: str = "crts2"
+    #: wheel profile sampling of the contact search (mm); 0.5 mm with the parabolic refinement
+    #: keeps penetrations exact for quadratic gaps (kernels/contact_numpy.py, step 5)
+    wheel_step_mm: float = 0.5
+    #: let the contact scan skip blocks of wheel samples that provably cannot touch the rail and normal
+    #: solves that provably cannot win (kernels.contact.scan_block_bound, normal_penetration_bound; same
+    #: contacts as the sample-by-sample scan, which False selects)
+    fast_contact_scan: bool = True
+    chunk_steps: int = 2000
+    #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
+    irregularity_ramp_m: float = 20.0
