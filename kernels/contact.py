@@ -13,7 +13,7 @@ On top of it come the tangential forces:
   v_O + omega x (P - O) with omega = (V / r_spin) l + roll rate e_X + yaw rate e_Z (r_spin: the
   assembly's spin radius, by default the nominal radius), minus the rail's
   velocity, resolved on (e_X, t2, n_c) and divided by V; spin = omega . n_c / V;
-* Kalker's linear theory (physics_facts.md §7.2): F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp,
+* Kalker's linear theory (docs/physics.md §7.2): F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp,
   M_z = f23 xi_y - f33 xi_sp, f11 = G a b C11, f22 = G a b C22, f23 = G (ab)^1.5 C23,
   f33 = G (ab)^2 C33, C_ij from a/b (:mod:`kernels.hertz`);
 * Shen–Hedrick–Elkins saturation (§7.3) scaling F_x, F_y and M_z alike;
@@ -210,7 +210,7 @@ def kalker_lookup(tf: ti.template(), tin: ti.template(), a_over_b):
 
 @ti.func
 def she_factor(f_lin, mu_n):
-    """Shen–Hedrick–Elkins: saturated over linear tangential force magnitude (physics_facts §7.3)."""
+    """Shen–Hedrick–Elkins: saturated over linear tangential force magnitude (docs/physics.md §7.3)."""
     eps = 1.0
     if f_lin > 0.0:
         if mu_n <= 0.0:

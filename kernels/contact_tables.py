@@ -13,7 +13,7 @@ A rail profile point (x_r, z_r) (x_r negative toward the gauge face) maps to
     Y = dY + sigma (Y_r0 + x_r cos(g) - z_r sin(g)),   Z = dZ + Z_r0 + x_r sin(g) + z_r cos(g)
 with g = cant + d_gamma (rail cant plus the rail's extra roll toward the track centre). The rail
 origin (Y_r0, Z_r0) places the gauge point, ``gauge_depth_mm`` below the rail top, at
-Y = ±gauge/2 (physics_facts.md §0, §2).
+Y = ±gauge/2 (docs/physics.md §0, §2).
 
 Everything a kernel needs is packed into one float64 array and one int32 array (header of
 named slots followed by the data blocks), so the kernels take two ndarrays, never recompile
@@ -102,7 +102,7 @@ SCAN_NEWTON_FAST = (1, 2)
 
 @dataclass(frozen=True)
 class Assembly:
-    """Wheelset, track and material parameters (defaults: CRH2 on CHN60, physics_facts.md §0, §6–§7)."""
+    """Wheelset, track and material parameters (defaults: CRH2 on CHN60, docs/physics.md §0, §6–§7)."""
 
     gauge_mm: float = 1435.0
     back_to_back_mm: float = 1353.0

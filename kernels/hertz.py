@@ -1,7 +1,7 @@
 """Hertz ellipse and Kalker creep coefficients: tables built once on the host (SciPy), plus
 plain NumPy evaluators of the same tables.
 
-Hertz, identical elastic bodies (physics_facts.md §6.1–§6.2; seed Eq. (8)):
+Hertz, identical elastic bodies (docs/physics.md §6.1–§6.2; seed Eq. (8)):
 
 * gap h = A x^2 + B y^2, x rolling, y lateral; A = (1/R_wx + 1/R_rx)/2, B = (1/R_wy + 1/R_ry)/2,
   R_wx = r / cos(delta) (wheel rolling radius r, profile angle delta), R_rx = inf on tangent
@@ -40,7 +40,7 @@ class HertzTable:
 
 
 def _ratio_from_g(g):
-    """Larger/smaller curvature ratio for ellipse ratio g (physics_facts.md §6.1)."""
+    """Larger/smaller curvature ratio for ellipse ratio g (docs/physics.md §6.1)."""
     from scipy.special import ellipe, ellipk
 
     m2 = 1.0 - g * g
@@ -99,7 +99,7 @@ def lookup_hertz(table: HertzTable, cos_theta):
 # Kalker linear creep coefficients
 # --------------------------------------------------------------------------------------------
 
-#: Kalker (1990), Table E.3, as carried by CONTACT src/m_hertz.f90 (physics_facts.md §7.1):
+#: Kalker (1990), Table E.3, as carried by CONTACT src/m_hertz.f90 (docs/physics.md §7.1):
 #: rows: key ratio; columns: nu = 0, 0.25, 0.5 for C11, C22, C23, C33.
 #: First block a <= b keyed by a/b, second block a > b keyed by b/a (a = rolling semi-axis).
 _KALKER_A_LE_B = {

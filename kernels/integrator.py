@@ -1,4 +1,4 @@
-"""Zhai's new fast explicit two-step method (Zhai 1996, IJNME 39:4199–4214; physics_facts.md §8).
+"""Zhai's new fast explicit two-step method (Zhai 1996, IJNME 39:4199–4214; docs/physics.md §8).
 
     X_{n+1} = X_n + V_n dt + (1/2 + psi) A_n dt^2 - psi A_{n-1} dt^2
     V_{n+1} = V_n + (1 + phi) A_n dt - phi A_{n-1} dt

@@ -12,7 +12,7 @@ With ``h`` pointing at the other body, one sign rule serves both: the signed cur
 ``kappa = -h'' / (1 + h'^2)^(3/2)``, positive for a convex arc (centre on the material side) and
 negative for a concave (hollow) one, "as seen from the other body". The LMA tread arc R450,
 throat R90 and flange root R14 are concave; every CHN60 head arc is convex
-(../shared/reference/physics_facts.md, "Read first" and §1–§2).
+(docs/physics.md, "Read first" and §1–§2).
 
 This module is NumPy/SciPy only (no Taichi, no files): :mod:`fragility.profiles.files` reads
 coordinate files and hands the points to :func:`profile_from_points`.
@@ -129,7 +129,7 @@ class AnalyticProfile:
 
 
 # --------------------------------------------------------------------------------------------
-# LMA wheel (physics_facts.md §1.2)
+# LMA wheel (docs/physics.md §1.2)
 # --------------------------------------------------------------------------------------------
 
 def _tangent_x_on_arc(xc, R, convex, slope):
@@ -142,7 +142,7 @@ def _tangent_x_on_arc(xc, R, convex, slope):
 def lma_wheel() -> AnalyticProfile:
     """The LMA wheel profile, built from its arcs and lines.
 
-    Defining elements (physics_facts.md §1.2, fitted to the public LMA coordinate table S1; each
+    Defining elements (docs/physics.md §1.2, fitted to the public LMA coordinate table S1; each
     radius repeats to ±0.1 mm at two stations). Tangency is imposed exactly here, so the joints
     follow from the radii instead of being read off a drawing:
 
@@ -224,20 +224,20 @@ def lma_wheel() -> AnalyticProfile:
         name="LMA",
         kind="wheel",
         segments=segments,
-        sources=("physics_facts.md §1.2: circle/line fits to Legend19960404/Wheel-Rail-Interaction-Dataset "
+        sources=("docs/physics.md §1.2: circle/line fits to Legend19960404/Wheel-Rail-Interaction-Dataset "
                  "standard_profiles/LMA.txt (commit c33dfd2c); tangency imposed here",),
         flange_boundary_x=x_56,
     )
 
 
 # --------------------------------------------------------------------------------------------
-# CHN60 rail (physics_facts.md §2)
+# CHN60 rail (docs/physics.md §2)
 # --------------------------------------------------------------------------------------------
 
-#: head half-width of CHN60 (head width 73 mm, physics_facts.md §2, source S17) [M]
+#: head half-width of CHN60 (head width 73 mm, docs/physics.md §2, source S17) [M]
 CHN60_HALF_HEAD_MM = 36.5
 #: lateral end of the R300 crown arc, taken from the EN 13674-1 60E1 construction of the same
-#: R300-R80-R13 arc family (physics_facts.md §2, rohrbecka/EN13674 P60E1) [L: placeholder until
+#: R300-R80-R13 arc family (docs/physics.md §2, rohrbecka/EN13674 P60E1) [L: placeholder until
 #: the GB 2585 / TB/T 2344 drawing value is available]
 CHN60_CROWN_HALF_MM = 10.228
 #: head side faces inclined 1:20 [M/L: GB 2585 drawing, as commonly reproduced]
@@ -250,7 +250,7 @@ CHN60_DEPTH_MM = 42.0
 def chn60_rail() -> AnalyticProfile:
     """The CHN60 (60 kg/m) rail head, built from its arcs: R300 crown, R80, R13 gauge corner, 1:20 side.
 
-    Breakpoints and their sources (no public CHN60 coordinate table exists, physics_facts.md §2):
+    Breakpoints and their sources (no public CHN60 coordinate table exists, docs/physics.md §2):
 
     * R300 crown, centre (0, -300), over |x| <= 10.228 mm — the 60E1 crown extent [L];
     * R80 arcs internally tangent to R300 (centres at distance 220 on the joint's radius);
@@ -293,7 +293,7 @@ def chn60_rail() -> AnalyticProfile:
         name="CHN60",
         kind="rail",
         segments=segments,
-        sources=("physics_facts.md §2 (R300/R80/R13 arc family, head width 73 mm S17, 60E1 crown extent)",),
+        sources=("docs/physics.md §2 (R300/R80/R13 arc family, head width 73 mm S17, 60E1 crown extent)",),
     )
 
 

@@ -57,7 +57,7 @@ def saturated(f, limit):
 
 @ti.func
 def yaw_damper_force(v, c1, f_blow, c2):
-    """Bilinear damper: slope c1 up to the blow-off force, c2 beyond (physics_facts §3.3, S24)."""
+    """Bilinear damper: slope c1 up to the blow-off force, c2 beyond (docs/physics.md §3.3, S24)."""
     f = c1 * v
     v_blow = f_blow / c1
     if v > v_blow:

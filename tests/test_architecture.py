@@ -1,4 +1,4 @@
-"""The layering that DESIGN.md §3 states, checked on the source: who may import whom.
+"""The layering that docs/design.md §3 states, checked on the source: who may import whom.
 
 Read with the standard library's ast (module-level and function-level imports alike), so the
 checks are independent of what happens to be imported at run time.
@@ -45,7 +45,7 @@ def test_kernels_know_nothing_of_pandas_or_fragility():
 
 
 def test_statistics_and_config_do_not_import_taichi():
-    """Modules that run no kernel stay importable without Taichi (DESIGN.md §3)."""
+    """Modules that run no kernel stay importable without Taichi (docs/design.md §3)."""
     paths = [ROOT / "fragility" / "campaign" / name for name in ("config.py", "cases.py", "schema.py", "store.py")]
     paths += sorted((ROOT / "fragility" / "stats").glob("*.py"))
     paths += sorted((ROOT / "fragility" / "report").glob("*.py"))

@@ -44,7 +44,7 @@ def test_contact_table_and_seed_option(tmp_path):
 
 def test_point_curvature_option(tmp_path):
     """At y = 4 mm the contact sits on the R450 arc 3.7 mm from its joint with the 1:40 line: with the
-    curvatures at the contact point K is the R450-on-R300 value 1.20e11 (physics_facts 'Read first'); by
+    curvatures at the contact point K is the R450-on-R300 value 1.20e11 (docs/physics.md 'Read first'); by
     default the patch (b ~ 7 mm) reaches onto the line, the averaged wheel radius is flatter than
     -0.45 m and K lies between the line's 9.1e10 and the arc's 1.20e11."""
     args = ("contact", "--model", "4", "--y-mm", "4", "--load-kN", "68.6", "--json")

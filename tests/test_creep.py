@@ -6,7 +6,7 @@ import pytest
 from kernels import contact, wheelset_statics
 from kernels.contact_tables import C, S, Assembly, build_tables
 
-#: Kalker coefficients at nu = 0.3 as tabulated in physics_facts.md §7.1 (derived there from Kalker's
+#: Kalker coefficients at nu = 0.3 as tabulated in docs/physics.md §7.1 (derived there from Kalker's
 #: Table E.3 with CONTACT's interpolation) — an independent tabulation of what kernels/hertz.py derives.
 A_LE_B = {"ratio": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0],
           "C11": [3.535, 3.585, 3.647, 3.730, 3.813, 3.911, 3.996, 4.095, 4.192, 4.300],
@@ -34,7 +34,7 @@ def kalker(a, b, name):
 def test_small_creepage_follows_kalker_linear_theory(taichi_ready, y_mm):
     """With saturation far away (mu = 100, so F / (mu N) < 1e-2 and SHE departs from linear by < 0.4 %), F_x = -G ab C11 xi_x,
     F_y = -G ab C22 xi_y - G (ab)^1.5 C23 xi_sp and M_z = G (ab)^1.5 C23 xi_y - G (ab)^2 C33 xi_sp
-    within 1 % (physics_facts.md §7.2), G = E / (2 (1 + nu))."""
+    within 1 % (docs/physics.md §7.2), G = E / (2 (1 + nu))."""
     tab = build_tables(assembly=Assembly(friction=100.0))
     st = wheelset_statics.solve_load(tab, 4, y_mm * 1e-3, 68.6e3, speed=83.3)
     st[S["vy"]] = 0.05
@@ -60,7 +60,7 @@ def test_small_creepage_follows_kalker_linear_theory(taichi_ready, y_mm):
 
 
 def test_creep_forces_never_exceed_friction_limit(tables, taichi_ready):
-    """Shen–Hedrick–Elkins (physics_facts.md §7.3): |F_t| <= mu N for any creepage; violent wheelset
+    """Shen–Hedrick–Elkins (docs/physics.md §7.3): |F_t| <= mu N for any creepage; violent wheelset
     motion saturates the patches (|F_t| -> mu N), gentle motion stays below."""
     rng = np.random.default_rng(11)
     n = 400

@@ -1,4 +1,4 @@
-"""The ``fragility curves`` and ``fragility compare`` commands (DESIGN.md §5)."""
+"""The ``fragility curves`` and ``fragility compare`` commands (docs/design.md §5)."""
 
 import json
 import subprocess

@@ -14,7 +14,7 @@ E, NU = 2.06e11, 0.3
 
 
 def test_hertz_table_reproduces_the_classical_coefficients():
-    """physics_facts.md §6.1 table (θ = 60°: m 1.486, n 0.717; θ = 30°: 2.731, 0.493, classical Hertz)."""
+    """docs/physics.md §6.1 table (θ = 60°: m 1.486, n 0.717; θ = 30°: 2.731, 0.493, classical Hertz)."""
     t = hertz.build_hertz_table()
     for th, m, n in ((60, 1.486, 0.717), (30, 2.731, 0.493), (10, 6.612, 0.311)):
         _, mm, nn, _ = hertz.lookup_hertz(t, math.cos(math.radians(th)))
@@ -54,7 +54,7 @@ def point_tables():
 
 @pytest.mark.parametrize("y_mm, wheel_seg, rail_seg, target, rel", [
     (0.0, "1:40 tread", "R300 crown", 9.20e10, 0.05),        # seed §4.1: 9.20e10
-    (4.0, "R450 tread arc", "R300 crown", 1.20e11, 0.03),    # physics_facts 'Read first': 1.20–1.22e11
+    (4.0, "R450 tread arc", "R300 crown", 1.20e11, 0.03),    # docs/physics.md 'Read first': 1.20–1.22e11
     (9.2, "R14 flange root", "R13 gauge corner", 8.35e10, 0.04),  # 'Read first': 8.1–8.6e10
 ])
 def test_model4_stiffness_with_signed_curvatures(point_tables, taichi_ready, y_mm, wheel_seg, rail_seg, target,
@@ -110,7 +110,7 @@ def test_model4_stiffness_is_continuous_across_the_tread_arc_joint(tables, point
 
 def test_seed_curvature_signs_reproduce_the_seed_values(taichi_ready):
     """Reading the concave R450 and R14 wheel arcs as convex reproduces the seed's 8.21e10 (R450 on R300)
-    and 5.13e10 (R14 on R13) within 5 % (seed §4.2.1; physics_facts 'Read first')."""
+    and 5.13e10 (R14 on R13) within 5 % (seed §4.2.1; docs/physics.md 'Read first')."""
     seed_tables = build_tables(assembly=Assembly(seed_curvature_signs=True))
     tread = _loaded_contact(seed_tables, 4, 4.0)
     assert seed_tables.wheel_segment_names[int(tread[C["wheel_segment"]])] == "R450 tread arc"

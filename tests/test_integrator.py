@@ -41,6 +41,6 @@ def test_second_order_accuracy():
 @pytest.mark.parametrize("w_dt, stable", [(1.9, True), (2.1, False)])
 def test_stability_limit(w_dt, stable):
     """Undamped, psi = phi = 0.5: bounded for omega dt < 2, growing beyond (spectral radius of the
-    step matrix, physics_facts.md §8)."""
+    step matrix, docs/physics.md §8)."""
     x = _run(w_dt, 1.0, 400)
     assert (abs(x) < 10.0) == stable

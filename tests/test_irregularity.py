@@ -1,4 +1,4 @@
-"""Track irregularity spectra and samples (fragility.campaign.irregularity, physics_facts §5).
+"""Track irregularity spectra and samples (fragility.campaign.irregularity, docs/physics.md §5).
 
 Independent references, stated per test: the spectrum formulas written out here from the fact
 sheet, the closed-form band integral ∫S dΩ by scipy.integrate.quad, the fact sheet's reference RMS
@@ -60,7 +60,7 @@ def components_of(sample):
 # ---------------------------------------------------------------------------- spectra
 
 def test_german_psd_equals_fact_sheet_formulas():
-    """Reference: physics_facts §5.1 formulas and table, typed in here independently."""
+    """Reference: docs/physics.md §5.1 formulas and table, typed in here independently."""
     omega = np.geomspace(0.01, 10.0, 57)
     oc, orr, os_, b = 0.8246, 0.0206, 0.4380, 0.75
     d2 = (omega ** 2 + orr ** 2) * (omega ** 2 + oc ** 2)
@@ -73,7 +73,7 @@ def test_german_psd_equals_fact_sheet_formulas():
 
 
 def test_chinese_psd_equals_tbt3352_table_converted_to_omega():
-    """Reference: physics_facts §5.2 table at one point inside every segment; S_Ω = S_f/(2π)·1e-6,
+    """Reference: docs/physics.md §5.2 table at one point inside every segment; S_Ω = S_f/(2π)·1e-6,
     cross-level height mapped to the angle by θ = Δh/(2b)."""
     cases = {  # component: [(f 1/m, A, n)] one point per segment
         "vertical_profile": [(0.01, 1.0544e-5, 3.3891), (0.03, 3.5588e-3, 1.9271), (0.1, 1.9784e-2, 1.3643), (0.3, 3.9488e-4, 3.4516)],
@@ -91,7 +91,7 @@ def test_chinese_psd_equals_tbt3352_table_converted_to_omega():
 
 
 def test_chinese_psd_is_continuous_at_breakpoints():
-    """Reference: physics_facts §5.2, segment ratios 0.996–1.001 at every breakpoint."""
+    """Reference: docs/physics.md §5.2, segment ratios 0.996–1.001 at every breakpoint."""
     breakpoints = {"vertical_profile": (0.0187, 0.0474, 0.1533), "alignment": (0.0450, 0.1234),
                    "cross_level": (0.0258, 0.1163), "gauge": (0.1090, 0.2938)}
     for component, fs in breakpoints.items():
@@ -247,7 +247,7 @@ def test_components_are_uncorrelated():
 
 @pytest.mark.parametrize("spectrum", list(BANDS))
 def test_left_right_construction_identities(spectrum):
-    """Reference: physics_facts §5.3 / module docstring, z_L,R = z_v ± bθ, y_L,R = y_a ± g/2 (exact)."""
+    """Reference: docs/physics.md §5.3 / module docstring, z_L,R = z_v ± bθ, y_L,R = y_a ± g/2 (exact)."""
     s = sample_irregularity(3, 300.0, spectrum)
     b = 0.75
     assert HALF_RAIL_SPACING_M == b

@@ -10,7 +10,7 @@ from kernels import profiles
 
 def test_lma_breakpoints_match_the_fitted_coordinate_table():
     """Joints derived from exact tangency reproduce the circle/line fits of the public LMA table
-    (physics_facts.md §1.2: -62.31, -52.56, -40.27, -38.05, -28.47, -10.75, +4.25, 30, 60) to 0.02 mm."""
+    (docs/physics.md §1.2: -62.31, -52.56, -40.27, -38.05, -28.47, -10.75, +4.25, 30, 60) to 0.02 mm."""
     lma = profiles.lma_wheel()
     joints = [s.x1 for s in lma.segments[:-1]]
     expected = [-62.31, -52.56, -40.27, -38.05, -28.47, -10.75, 4.25, 30.0, 60.0]
@@ -46,14 +46,14 @@ def test_lma_key_dimensions():
     ("R15 flange face", 0.015), ("R12 flange crest", 0.012), ("R25 flange back", 0.025),
 ])
 def test_lma_signed_radii(segment, radius_m):
-    """Concave (hollow) arcs negative, convex positive, as seen from the rail (physics_facts 'Read first')."""
+    """Concave (hollow) arcs negative, convex positive, as seen from the rail (docs/physics.md 'Read first')."""
     s = profiles.sample(profiles.lma_wheel(), 0.1)
     m = s.segment == s.segment_names.index(segment)
     assert np.allclose(s.radius_m[m][2:-2], radius_m, rtol=1e-9)
 
 
 def test_chn60_head():
-    """R300/R80/R13 convex arcs, 73 mm head (S17), symmetric, top at h = 0 (physics_facts.md §2)."""
+    """R300/R80/R13 convex arcs, 73 mm head (S17), symmetric, top at h = 0 (docs/physics.md §2)."""
     rail = profiles.chn60_rail()
     s = profiles.sample(rail, 0.05)
     assert s.h_mm.max() == pytest.approx(0.0, abs=1e-6)                    # grid need not hit x = 0

@@ -1,6 +1,6 @@
 """Readers, writer and CLI of ground-motion records (fragility.records.io, fragility records ...).
 
-Independent reference for the El Centro facts: shared/reference/physics_facts.md §11 and the
+Independent reference for the El Centro facts: docs/physics.md §11 and the
 shipped README (two public copies of the classic record agree: 1560 samples at dt = 0.02 s,
 PGA −0.31882 g at t = 2.02 s).
 """
@@ -33,7 +33,7 @@ def elcentro():
 # -- El Centro facts -------------------------------------------------------------------------
 
 def test_elcentro_npts_dt_pga(elcentro):
-    """1560 samples, dt 0.02 s, PGA 0.3188 g at 2.02 s (physics_facts §11, sources S5/S6)."""
+    """1560 samples, dt 0.02 s, PGA 0.3188 g at 2.02 s (docs/physics.md §11, sources S5/S6)."""
     assert elcentro.npts == 1560
     assert elcentro.dt_s == pytest.approx(0.02, rel=1e-9)
     assert elcentro.duration_s == pytest.approx(31.18, abs=1e-9)
@@ -62,7 +62,7 @@ def test_scaled_to_0p3g_reads_0p300g(elcentro):
 @pytest.mark.parametrize("header", ["new", "old"])
 def test_at2_round_trip_identical(elcentro, tmp_path, header):
     """write_at2 → read_at2 gives back the same record (17 significant digits round-trip an
-    IEEE double exactly, IEEE 754 §5.12.2), in both PEER header variants (physics_facts §11)."""
+    IEEE double exactly, IEEE 754 §5.12.2), in both PEER header variants (docs/physics.md §11)."""
     path = write_at2(elcentro, tmp_path / f"elc_{header}.AT2", header=header)
     back = read_at2(path)
     assert back.npts == elcentro.npts and back.dt_s == elcentro.dt_s and back.units == "g"
@@ -74,7 +74,7 @@ def test_at2_round_trip_identical(elcentro, tmp_path, header):
 
 
 def test_at2_both_header_variants_parse_to_the_same_values():
-    """The hand-written new- and old-style headers (physics_facts §11) hold the first 12 El Centro
+    """The hand-written new- and old-style headers (docs/physics.md §11) hold the first 12 El Centro
     samples of the shipped two-column file; both read to those values, NPTS 12, DT 0.02 s."""
     new = read_at2(DATA / "elcentro_head_new_header.AT2")
     old = read_at2(DATA / "elcentro_head_old_header.AT2")
@@ -140,7 +140,7 @@ BAD_FILES = {
 @pytest.mark.parametrize("name", sorted(BAD_FILES))
 def test_malformed_file_raises_one_line_naming_file_and_line(tmp_path, name):
     """Each malformed file is refused with one UserInputError line naming the file and line
-    (the project's error contract, DESIGN.md §5: one clear line, never a traceback)."""
+    (the project's error contract, docs/design.md §5: one clear line, never a traceback)."""
     text, line = BAD_FILES[name]
     path = tmp_path / name
     path.write_text(text)
@@ -215,7 +215,7 @@ def test_cli_list_and_spectrum_plot(tmp_path):
 
 
 def test_cli_spectrum_error_writes_no_plot(tmp_path):
-    """A bad record gives exit 2 and no PNG (nothing half-written, DESIGN.md §5)."""
+    """A bad record gives exit 2 and no PNG (nothing half-written, docs/design.md §5)."""
     png = tmp_path / "never.png"
     proc = _cli("spectrum", str(tmp_path / "missing.AT2"), "--plot", str(png), cwd=tmp_path)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1

@@ -28,7 +28,7 @@ def test_same_seed_same_record_different_seed_different_record():
 
 def test_site_parameter_table():
     """Der Kiureghian & Neuenhofer (1992) firm/medium/soft and Chinese site II values
-    (physics_facts §12.1) are what the data table holds."""
+    (docs/physics.md §12.1) are what the data table holds."""
     assert site_parameters("firm") == {"omega_g": 15.0, "zeta_g": 0.6, "omega_f": 1.5, "zeta_f": 0.6}
     assert site_parameters("soft")["omega_g"] == 5.0 and site_parameters("medium")["zeta_g"] == 0.4
     assert site_parameters("II")["omega_g"] == pytest.approx(17.95)
@@ -39,7 +39,7 @@ def test_site_parameter_table():
 
 def test_kanai_tajimi_integral_closed_form():
     """With the high-pass removed (ω_f → 0), ∫₀^∞ G dω = π G0 ω_g (1 + 4ζ_g²)/(4ζ_g)
-    (physics_facts §12.1, Kanai–Tajimi variance)."""
+    (docs/physics.md §12.1, Kanai–Tajimi variance)."""
     wg, zg = 10.0, 0.4
     val, _ = quad(lambda w: clough_penzien_psd(w, wg, zg, 1e-6, 0.6), 0, np.inf, limit=400)
     assert val == pytest.approx(np.pi * wg * (1 + 4 * zg ** 2) / (4 * zg), rel=1e-4)
@@ -81,7 +81,7 @@ def test_enveloped_sample_is_quiet_at_the_start():
 
 
 def test_gb50111_table_values_and_branches():
-    """GB 50111-2006 (physics_facts §12.3): T_g(zone 2, site III) = 0.55 s; β = 1 + 12.5T,
+    """GB 50111-2006 (docs/physics.md §12.3): T_g(zone 2, site III) = 0.55 s; β = 1 + 12.5T,
     2.25, 2.25T_g/T, 0.45; continuous at 0.1 s, T_g and 5T_g; A_g(8, 0.20g, rare) = 0.38 g."""
     assert characteristic_period("III", 2) == 0.55 and characteristic_period(1, 1) == 0.25
     tg = 0.45

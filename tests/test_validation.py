@@ -50,7 +50,7 @@ def test_sine_record_integrates_back_to_five_cycles_of_the_amplitude(freq_hz, am
 
 def test_sine_start_is_smooth_and_peak_acceleration_near_nominal():
     """Zero acceleration at t = 0, rising continuously (no jolt); with the one-period ramp the peak stays
-    within 5 % of ω²A (physics_facts §10: 0.322 g for 0.5 Hz / 320 mm)."""
+    within 5 % of ω²A (docs/physics.md §10: 0.322 g for 0.5 Hz / 320 mm)."""
     t = np.linspace(0.0, 10.0, 100001)
     acc = sine_acceleration_mps2(t, 0.5, 0.320)
     nominal = (2 * math.pi * 0.5) ** 2 * 0.320

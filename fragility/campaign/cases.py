@@ -1,4 +1,4 @@
-"""Campaign → records → case table → batches (DESIGN.md §4).
+"""Campaign → records → case table → batches (docs/design.md §4).
 
 The case table has one row per simulation. Common random numbers: the cases are built from
 *input groups* — one (record, intensity level, irregularity sample, speed) each — and every

@@ -1,6 +1,6 @@
 """Campaign files: TOML in, a validated frozen :class:`Campaign` out, and its config hash.
 
-A campaign says what to simulate (DESIGN.md §4): vehicle and speeds, track and irregularity,
+A campaign says what to simulate (docs/design.md §4): vehicle and speeds, track and irregularity,
 ground motions, the intensity measure and its levels (stripes), the contact models, the
 duration and time step, extra limit states, the master seed and the batch size. The keys, their
 types and defaults are the ``_*_FIELDS`` tables below; ``campaigns/example.toml`` documents each
@@ -29,7 +29,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 from fragility.errors import UserInputError
 
-#: contact models (DESIGN.md §2)
+#: contact models (docs/design.md §2)
 MODELS = (1, 2, 3, 4)
 #: intensity measures a record can be scaled to (both in g); sa_g is Sa(T1, 5 %)
 IM_MEASURES = ("pga_g", "sa_g")

@@ -1,4 +1,4 @@
-"""Track irregularity samples from a seed: spectra and the spectral representation (physics_facts §5).
+"""Track irregularity samples from a seed: spectra and the spectral representation (docs/physics.md §5).
 
 Four components of random track geometry along the track coordinate s (m):
 
@@ -8,8 +8,8 @@ Spectra (tables in ``fragility/data/irregularity_spectra.json``, each with its s
 one-sided in angular wavenumber Ω (rad/m), SI: S in m²/(rad/m), cross-level in rad²/(rad/m):
 
 * ``german_low``, ``german_high`` — German high-speed spectra, low / high interference
-  (physics_facts §5.1). The cross-level PSD is for the angle θ (it carries A_v / b²).
-* ``chinese_ballastless`` — TB/T 3352-2014 ballastless-track spectrum (physics_facts §5.2), a
+  (docs/physics.md §5.1). The cross-level PSD is for the angle θ (it carries A_v / b²).
+* ``chinese_ballastless`` — TB/T 3352-2014 ballastless-track spectrum (docs/physics.md §5.2), a
   piecewise power law S_f(f) = A/fⁿ in f (1/m) and mm²/(1/m), converted once on evaluation:
   S_Ω(Ω) = S_f(Ω/2π) / (2π) · 10⁻⁶. Its cross-level table is a **height difference** Δh (mm), not
   an angle; it is mapped to the angle by θ = Δh / (2b), i.e. S_θ = S_Δh / (2b)², so that every
@@ -18,7 +18,7 @@ one-sided in angular wavenumber Ω (rad/m), SI: S in m²/(rad/m), cross-level in
   where all four components fall off as f^-2.1 … f^-4.6 and add little variance; pass
   ``wavelength_min_m=2, wavelength_max_m=200`` to stay inside the table).
 
-Samples (physics_facts §5.3; Shinozuka & Deodatis 1991, Appl. Mech. Rev. 44(4), Eq. (45)):
+Samples (docs/physics.md §5.3; Shinozuka & Deodatis 1991, Appl. Mech. Rev. 44(4), Eq. (45)):
 
     x(s) = Σ_{k=1..N} sqrt(2 S(Ω_k) ΔΩ) cos(Ω_k s + φ_k),  Ω_k = Ω_min + (k − ½)ΔΩ,
     ΔΩ = (Ω_max − Ω_min)/N,  φ_k ~ U(0, 2π),
@@ -69,7 +69,7 @@ def _data() -> dict:
     return json.loads(text)
 
 
-#: half rail-centre distance b (m), physics_facts §5.1; Δh = 2 b θ
+#: half rail-centre distance b (m), docs/physics.md §5.1; Δh = 2 b θ
 HALF_RAIL_SPACING_M = float(_data()["half_rail_spacing_m"]["value"])
 
 
@@ -93,7 +93,7 @@ def _omega_array(omega) -> np.ndarray:
 
 
 def _german(component: str, omega: np.ndarray, p: dict) -> np.ndarray:
-    # physics_facts §5.1 (German high-speed spectra)
+    # docs/physics.md §5.1 (German high-speed spectra)
     oc2, or2, os2 = p["omega_c_rad_per_m"] ** 2, p["omega_r_rad_per_m"] ** 2, p["omega_s_rad_per_m"] ** 2
     o2 = omega ** 2
     base = oc2 / ((o2 + or2) * (o2 + oc2))
@@ -108,7 +108,7 @@ def _german(component: str, omega: np.ndarray, p: dict) -> np.ndarray:
 
 
 def _power_law(component: str, omega: np.ndarray, p: dict) -> np.ndarray:
-    # physics_facts §5.2 (TB/T 3352-2014): S_f = A_i / f^n_i on segment i, f = Ω/2π
+    # docs/physics.md §5.2 (TB/T 3352-2014): S_f = A_i / f^n_i on segment i, f = Ω/2π
     seg = p["components"][component]
     f = omega / _TWO_PI
     i_seg = np.searchsorted(np.asarray(seg["breakpoints_per_m"], dtype=float), f, side="right")
@@ -137,22 +137,22 @@ def psd(component: str, omega, spectrum: str = "german_low") -> np.ndarray:
 
 
 def psd_vertical_profile(omega, spectrum: str = "german_low") -> np.ndarray:
-    """S_v(Ω), m²/(rad/m): vertical profile (physics_facts §5.1 / §5.2 高低)."""
+    """S_v(Ω), m²/(rad/m): vertical profile (docs/physics.md §5.1 / §5.2 高低)."""
     return psd("vertical_profile", omega, spectrum)
 
 
 def psd_alignment(omega, spectrum: str = "german_low") -> np.ndarray:
-    """S_a(Ω), m²/(rad/m): alignment (physics_facts §5.1 / §5.2 轨向)."""
+    """S_a(Ω), m²/(rad/m): alignment (docs/physics.md §5.1 / §5.2 轨向)."""
     return psd("alignment", omega, spectrum)
 
 
 def psd_cross_level(omega, spectrum: str = "german_low") -> np.ndarray:
-    """S_θ(Ω), rad²/(rad/m): cross-level angle (physics_facts §5.1; §5.2 水平 mapped by θ = Δh/(2b))."""
+    """S_θ(Ω), rad²/(rad/m): cross-level angle (docs/physics.md §5.1; §5.2 水平 mapped by θ = Δh/(2b))."""
     return psd("cross_level", omega, spectrum)
 
 
 def psd_gauge(omega, spectrum: str = "german_low") -> np.ndarray:
-    """S_g(Ω), m²/(rad/m): gauge deviation (physics_facts §5.1 / §5.2 轨距)."""
+    """S_g(Ω), m²/(rad/m): gauge deviation (docs/physics.md §5.1 / §5.2 轨距)."""
     return psd("gauge", omega, spectrum)
 
 

@@ -1,6 +1,6 @@
 """Run a campaign into a results store: batches through the batch simulator, locally or on Dask.
 
-The flow (DESIGN.md §4, §6)::
+The flow (docs/design.md §4, §6)::
 
     campaign ─► records, case table ─► store (new / resume / refuse) ─► pending batches
              ─► executor: simulate_batch(batch) on each ─► batch files ─► summary

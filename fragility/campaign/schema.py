@@ -1,4 +1,4 @@
-"""The per-case results table: one tidy row per simulated case (DESIGN.md §4).
+"""The per-case results table: one tidy row per simulated case (docs/design.md §4).
 
 The campaign runner writes a *results store*, a directory ::
 
@@ -57,7 +57,7 @@ def _build_columns() -> tuple[Column, ...]:
         # --- inputs (what was simulated) -------------------------------------------------
         Column("case_id", "int", "unique id of the case within the campaign (0, 1, 2, ...)"),
         Column("batch_id", "int", "id of the batch the case ran in (matches batch_NNNNN.parquet)"),
-        Column("model", "int", "wheel-rail contact model 1-4 (DESIGN.md section 2)"),
+        Column("model", "int", "wheel-rail contact model 1-4 (docs/design.md section 2)"),
         Column("record", "str", "ground-motion record name (e.g. 'elcentro_1940_ns')"),
         Column("im_name", "str", "intensity measure of `im`: 'pga_g' (peak ground acc.) or 'sa_g'"),
         Column("im", "float", "intensity the record was scaled to, in g"),
@@ -105,7 +105,7 @@ _NUMPY_DTYPE = {"int": "int64", "float": "float64", "bool": "bool", "str": objec
 INPUT_COLUMNS = COLUMN_NAMES[:11]
 #: maxima that the Models 1-4 comparison works on (overall and per wheel / wheelset)
 MAXIMA_COLUMNS = tuple(c.name for c in COLUMNS if c.name.startswith("max_") and c.kind == "float")
-#: columns that pair cases across models (common random numbers, DESIGN.md §4)
+#: columns that pair cases across models (common random numbers, docs/design.md §4)
 PAIR_KEYS = ("record", "irregularity_sample", "speed_kmh", "im_name", "im")
 #: columns whose combination is one bootstrap group (resampled as a whole)
 GROUP_KEYS = ("record", "irregularity_sample")
@@ -238,7 +238,7 @@ def write_results_dir(path: str | Path, table: pd.DataFrame, batch_size: int = 6
 # synthetic results with known fragility, for tests
 # ---------------------------------------------------------------------------------------------
 
-#: static wheel load of a 14 t axle, kN (physics_facts.md §0: P0 = 14 t -> 68.7 kN per wheel)
+#: static wheel load of a 14 t axle, kN (docs/physics.md §0: P0 = 14 t -> 68.7 kN per wheel)
 STATIC_WHEEL_LOAD_KN = 14.0 * 9.81 / 2.0
 #: how the synthetic medians of the other indices relate to the Q/P median (documented, arbitrary)
 SYNTHETIC_THETA_FACTORS = {"max_qp": 1.0, "max_dpp": 1.3, "max_sum_q_kN": 1.6, "max_wheel_lift_mm": 2.5}

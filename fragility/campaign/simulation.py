@@ -109,7 +109,7 @@ def _records(cases: pd.DataFrame, dt_s: float):
     return arrays, np.array(index, int)
 
 
-#: wavelength band (m) sampled for each spectrum: the band of its definition (physics_facts.md §5)
+#: wavelength band (m) sampled for each spectrum: the band of its definition (docs/physics.md §5)
 IRREGULARITY_BANDS_M = {"german_low": (1.0, 120.0), "german_high": (1.0, 120.0), "chinese_ballastless": (2.0, 200.0)}
 
 

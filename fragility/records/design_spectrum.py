@@ -1,6 +1,6 @@
 """The Chinese railway seismic design spectrum, GB 50111-2006 (2009 ed.), 5 % damping.
 
-Sa(T) = A_g · β(T) with the dynamic amplification factor (physics_facts §12.3)
+Sa(T) = A_g · β(T) with the dynamic amplification factor (docs/physics.md §12.3)
 
     β = 1 + 12.5 T            0 ≤ T < 0.1 s
         2.25                  0.1 s ≤ T < T_g

@@ -19,7 +19,7 @@ discretisation error. After T the ground is at rest (zeros), leaving time for fr
 
 Why a one-period ramp: the ramp adds ``2ω A w'`` and ``A w''`` to the acceleration. Over one
 period the peak acceleration stays within 5 % of the nominal ω²A (0.322, 0.270, 0.905 g for the
-three seed cases, physics_facts §10); a half-period ramp overshoots by 37 %, a quarter period by
+three seed cases, docs/physics.md §10); a half-period ramp overshoots by 37 %, a quarter period by
 200 %. Three of the five cycles reach the full amplitude.
 """
 

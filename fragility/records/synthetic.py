@@ -1,7 +1,7 @@
 """Synthetic ground motions: Clough–Penzien filtered white noise and design-spectrum-compatible records.
 
 Stationary part by the spectral representation method (Shinozuka & Deodatis 1991, Appl. Mech.
-Rev. 44(4):191–204, Eq. (45) with one-sided spectra; physics_facts §12.2):
+Rev. 44(4):191–204, Eq. (45) with one-sided spectra; docs/physics.md §12.2):
 
     a(t) = Σ_k sqrt(2 G(ω_k) Δω) cos(ω_k t + φ_k),   φ_k ~ U[0, 2π),
 
@@ -53,7 +53,7 @@ def clough_penzien_psd(omega, omega_g, zeta_g, omega_f, zeta_f, g0: float = 1.0)
     """One-sided Clough–Penzien PSD G(ω) (units of g0) at circular frequencies ``omega`` (rad/s).
 
     Kanai–Tajimi soil filter times the Clough–Penzien high-pass (Clough & Penzien,
-    *Dynamics of Structures*, 1975, §21; physics_facts §12.1):
+    *Dynamics of Structures*, 1975, §21; docs/physics.md §12.1):
     G = g0 · [1 + 4ζ_g²r_g²] / [(1 − r_g²)² + 4ζ_g²r_g²] · r_f⁴ / [(1 − r_f²)² + 4ζ_f²r_f²],
     r_g = ω/ω_g, r_f = ω/ω_f.
     """
@@ -77,7 +77,7 @@ def default_envelope(duration_s: float) -> tuple[float, float, float]:
     """(t1, t2, c) scaled to the duration: rise over 7.5 %, strong phase to 50 %, 5 % left at the end.
 
     For 20 s this is t1 = 1.5 s, t2 = 10 s, c = 0.30 1/s, inside the typical ranges of
-    physics_facts §12.2 (t1 1–2 s, t2 6–15 s, c 0.1–0.5 1/s).
+    docs/physics.md §12.2 (t1 1–2 s, t2 6–15 s, c 0.1–0.5 1/s).
     """
     return 0.075 * duration_s, 0.5 * duration_s, np.log(20.0) / (0.5 * duration_s)
 
@@ -110,7 +110,7 @@ def simulate_clough_penzien(duration_s: float, dt_s: float, site="medium", pga=N
     ``site`` names a parameter set (:func:`site_names`). ``envelope`` is ``"default"``
     (:func:`default_envelope`), a (t1, t2, c) tuple or ``None`` for the stationary process.
     With ``pga`` the sample is scaled to exactly that peak (the usual calibration by simulation,
-    physics_facts §12.1), otherwise its PSD level is ``g0`` (m/s²)²/(rad/s).
+    docs/physics.md §12.1), otherwise its PSD level is ``g0`` (m/s²)²/(rad/s).
     """
     if not (duration_s > 0 and dt_s > 0):
         raise UserInputError("duration and time step must be positive")
@@ -172,7 +172,7 @@ def spectrum_compatible_record(pga_g: float, site_class="II", zone: int = 1, dur
                                tol: float = 0.08, max_candidates: int = 10, n_iter: int = 40) -> Record:
     """A record whose 5 %-damped spectrum matches GB 50111-2006 for A_g = ``pga_g`` (g) over ``band``.
 
-    Each candidate: a Clough–Penzien sample for the Chinese site class (physics_facts §12.1) under
+    Each candidate: a Clough–Penzien sample for the Chinese site class (docs/physics.md §12.1) under
     the default envelope, scaled to ``pga_g``, then :func:`match_spectrum` against
     Sa(T) = A_g β(T) at 120 control periods over 0.04–5 s. A candidate is accepted when its
     error on an independent, denser grid over ``band`` (240 periods) is at most ``tol``;

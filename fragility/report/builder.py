@@ -1,4 +1,4 @@
-"""The report of a results store: figures, tables and a browsable ``index.html`` (DESIGN.md §1).
+"""The report of a results store: figures, tables and a browsable ``index.html`` (docs/design.md §1).
 
 :func:`build_report` reads a results store and writes, into a temporary folder that is moved
 into place at the end (nothing half-written on error):

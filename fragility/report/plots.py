@@ -14,7 +14,7 @@ import numpy as np
 
 #: colour of each contact model in every figure (ColorBrewer Dark2, colour-blind safe)
 MODEL_COLORS = {1: "#1b9e77", 2: "#d95f02", 3: "#7570b3", 4: "#e7298a"}
-#: one-line description of each model for legends (DESIGN.md §2)
+#: one-line description of each model for legends (docs/design.md §2)
 MODEL_NAMES = {1: "Model 1 (single point, vertical δ, empirical K)",
                2: "Model 2 (multi-point, vertical δ, empirical K)",
                3: "Model 3 (multi-point, normal δ, empirical K)",

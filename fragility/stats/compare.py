@@ -1,4 +1,4 @@
-"""Models 1–4 on the same cases: paired statistics (seed §4.2, DESIGN.md §2 and §4).
+"""Models 1–4 on the same cases: paired statistics (seed §4.2, docs/design.md §2 and §4).
 
 Cases are paired across models by (record, irregularity_sample, speed_kmh, im_name, im): the
 campaign runs every such combination under every model (common random numbers). For a pair of

@@ -1,6 +1,6 @@
-"""Lognormal fragility curves: fit / predict, standard errors, group bootstrap (DESIGN.md §4).
+"""Lognormal fragility curves: fit / predict, standard errors, group bootstrap (docs/design.md §4).
 
-The model (physics_facts.md §9, Baker 2015 Eq. 1)::
+The model (docs/physics.md §9, Baker 2015 Eq. 1)::
 
     P(exceed | IM = x) = Phi( ln(x / theta) / beta )
 

@@ -1,4 +1,4 @@
-"""Exceedance of running-safety limit states, one row per case (DESIGN.md §4).
+"""Exceedance of running-safety limit states, one row per case (docs/design.md §4).
 
 A case exceeds a limit state when its maximum is strictly greater than the limit
 (TB 10761-2013 states the limits as "index <= limit" for a safe run, seed Table 2). A derailed

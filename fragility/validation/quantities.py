@@ -52,7 +52,7 @@ def simulated_stiffness_rows(runs) -> list:
                 _median(k4f) if n_f else None, 5.13e10, "N/m^1.5", "§4.2.1, Fig. 17b",
                 why_gap="Signed curvatures (concave R14 root on the convex R13 corner) give 8.1–8.6e10 at a 30° "
                         "contact angle; the seed's 5.13e10 comes from reading the R14 arc as convex "
-                        "(physics_facts 'Read first'). Part of the flange-region contacts here lie on the R90 throat "
+                        "(docs/physics.md 'Read first'). Part of the flange-region contacts here lie on the R90 throat "
                         "against R80 (about 1.14e11).",
                 note="" if n_f else "No flange-region contact under Model 4 in this run."),
     ]

@@ -4,7 +4,7 @@ A wheelset carrying the car's static wheel load (``fragility/data/vehicle_crh2.j
 left wheel's contact on the segment pair the seed names: y = 0 (1:40 tread on the R300 crown),
 4 mm (R450 tread arc on R300), 9.2 mm (R14 flange root on the R13 gauge corner; contact angle about
 30°). Solved by :func:`fragility.profiles.static_contact.solve_contact`, once with signed curvatures
-(concave wheel arcs, physics_facts 'Read first') and once with the seed's reading (all convex).
+(concave wheel arcs, docs/physics.md 'Read first') and once with the seed's reading (all convex).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ REFERENCE_CONTACTS = ((0, 1, 0.0), (1, 4, 0.0), (2, 4, 4.0), (3, 4, 9.2))
 
 SIGN_SLIP = ("The seed reads the concave LMA wheel arcs (R450 tread, R14 flange root) as convex; with signed "
              "curvatures Hertz gives {computed:.3g} here, and the seed's reading (computed separately, next row) "
-             "reproduces the seed's {seed:.3g} — a sign slip in the seed (physics_facts 'Read first').")
+             "reproduces the seed's {seed:.3g} — a sign slip in the seed (docs/physics.md 'Read first').")
 
 
 def static_stiffness(model: int, y_mm: float, seed_signs: bool = False) -> dict:
@@ -44,7 +44,7 @@ def stiffness_rows() -> list:
         why = (SIGN_SLIP.format(computed=got["k"], seed=seed) if model == 4 and y_mm > 0 else
                "The empirical formula (seed Eq. 7) at this rolling radius; see the note on the radius.")
         note = ("Empirical K = G^-1.5, G = 3.86e-8 R^-0.115 (seed Eq. 7) at R ≈ 0.43 m gives 1.14e11; the seed's "
-                "1.152e11 corresponds to R = 0.46 m (physics_facts §6.3)." if model == 1 else "")
+                "1.152e11 corresponds to R = 0.46 m (docs/physics.md §6.3)." if model == 1 else "")
         rows.append(compare("stiffness", label, got["k"], seed, unit, where, why_gap=why, note=note))
         if model == 4 and y_mm > 0:
             alt = static_stiffness(model, y_mm, seed_signs=True)
