@@ -92,8 +92,8 @@ def test_every_cited_project_document_is_in_the_repository():
     pattern = re.compile(r"(?<![\w/.])((?:docs/)?[A-Za-z_]+\.md)\b")
     for top in ("fragility", "kernels", "tests", "benchmarks", "ground_motions", "campaigns"):
         for p in sorted((ROOT / top).rglob("*")):
-            if p.suffix not in (".py", ".json", ".toml", ".md") or ".venv" in p.parts:
-                continue
+            if p.suffix not in (".py", ".json", ".toml", ".md") or ".venv" in p.parts or p == Path(__file__).resolve():
+                continue  # (this file names the outside paths it looks for)
             text = p.read_text(encoding="utf-8")
             if "../shared" in text or "shared/reference" in text:
                 outside.append(str(p.relative_to(ROOT)))
