@@ -89,13 +89,13 @@ def test_every_cited_project_document_is_in_the_repository():
     """Docstrings, comments and parameter files cite the project's own documents (docs/*.md,
     ARCHITECTURE.md, README.md) — never a file outside the repository."""
     cited, outside = set(), []
-    pattern = re.compile(r"(?<![\w/.])((?:docs/)?[A-Za-z_]+\.md)\b")
+    pattern = re.compile(r"(?<![\w/.])(docs/\w+\.md|[A-Z][A-Z_]*\.md)\b")  # docs/x.md, README.md, DESIGN.md
     for top in ("fragility", "kernels", "tests", "benchmarks", "ground_motions", "campaigns"):
         for p in sorted((ROOT / top).rglob("*")):
             if p.suffix not in (".py", ".json", ".toml", ".md") or ".venv" in p.parts or p == Path(__file__).resolve():
                 continue  # (this file names the outside paths it looks for)
             text = p.read_text(encoding="utf-8")
-            if "../shared" in text or "shared/reference" in text:
+            if "../shared" in text or "shared/reference" in text or "physics_facts" in text:
                 outside.append(str(p.relative_to(ROOT)))
             cited.update(pattern.findall(text))
     assert outside == []
