@@ -20,6 +20,7 @@ COMMANDS = {
     "run": "fragility.commands.run",
     "profiles": "fragility.commands.profiles",
     "contact": "fragility.commands.contact",
+    "geometry": "fragility.commands.geometry",
     "simulate": "fragility.commands.simulate",
     "records": "fragility.commands.records",
     "curves": "fragility.commands.curves",

@@ -293,11 +293,19 @@ def chn60_rail() -> AnalyticProfile:
         name="CHN60",
         kind="rail",
         segments=segments,
-        sources=("docs/physics.md §2 (R300/R80/R13 arc family, head width 73 mm S17, 60E1 crown extent)",),
+        sources=("reconstructed: docs/physics.md §2 (R300/R80/R13 arc family, head width 73 mm S17, "
+                 "60E1 crown extent); no CHN60 coordinate table is known",),
     )
 
 
-BUILTIN_PROFILES = {"LMA": lma_wheel, "CHN60": chn60_rail}
+#: the analytic constructions by name (lower case); the shipped coordinate tables and every name
+#: users can give are listed in fragility/profiles/shipped.py
+BUILTIN_PROFILES = {"lma": lma_wheel, "chn60": chn60_rail}
+#: what each construction is, in words
+BUILTIN_LABELS = {
+    "lma": "LMA wheel, built from its arcs and lines (fits to the public LMA coordinate table)",
+    "chn60": "CHN60 rail head, reconstructed from the R300/R80/R13 arc family (no coordinate table known)",
+}
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,20 +1,24 @@
-"""Wheel and rail profiles by name or from files: built-ins, plain coordinate files, SIMPACK .prw/.prr.
+"""Wheel and rail profiles by name or from files: shipped profiles, plain coordinate files, SIMPACK .prw/.prr.
 
-* Built-in names: ``LMA`` (wheel) and ``CHN60`` (rail), case-insensitive
-  (:mod:`kernels.profiles`).
+* Shipped names (case-insensitive; :mod:`fragility.profiles.shipped`): wheels ``lma``, ``lmb``,
+  ``lmb10``, ``xp55``; rails ``chn60``, ``60n``, ``60d``.
 * Plain files: two whitespace- or comma-separated columns, lateral position and height in mm;
   ``#`` starts a comment; a non-numeric first line is taken as a header.
-* SIMPACK profile files (``.prw`` wheel, ``.prr`` rail): ``header.begin … header.end``
-  (``type = 1`` wheel, ``0`` rail), a ``spline.begin … spline.end`` block whose
-  ``point.begin … point.end`` holds y/z pairs; lengths in mm unless ``units.len.f`` says
-  otherwise (the factor per metre, 1000 for mm). SIMPACK's z points downward.
+* SIMPACK profile files (``.prw`` wheel, ``.prr`` rail): read as SIMPACK defines them, kind from
+  the header's ``type``, every spline modification (mirror, inversion, shift, rotate, bounds,
+  units) applied in SIMPACK's order (:mod:`fragility.profiles.simpack`). SIMPACK's z points downward.
 
 Orientation: the workbench's profile coordinates have x negative toward the flange / gauge
 face and h pointing at the other body (:mod:`kernels.profiles`). A file's vertical sense is
 detected from its shape — a wheel's flange is its highest point above the tread, a rail's top
 is its highest point — and flipped when needed; its lateral sense must already put the flange
-(or the gauge face) at negative y, as SIMPACK and the LMA tables do (checked: a wheel whose
-flange sits at positive y is refused).
+(or the gauge face) at negative y, as SIMPACK (after its mirror.y) and the LMA tables do: a wheel
+whose flange sits at positive y is refused, naming the mirror flag.
+
+Malformed points are refused with one line (:class:`fragility.errors.UserInputError`): a
+non-number or NaN, and points that are not monotonic in lateral position (a profile must be a
+single-valued function of y, given in increasing or decreasing order; a row repeated exactly is
+dropped).
 """
 
 from __future__ import annotations
@@ -27,19 +31,11 @@ import numpy as np
 from fragility.errors import UserInputError
 
 
-def _builtin(name: str):
-    from kernels import profiles
-
-    for key, factory in profiles.BUILTIN_PROFILES.items():
-        if key.lower() == name.lower():
-            return factory()
-    return None
-
-
 def builtin_names() -> list[str]:
-    from kernels import profiles
+    """Every shipped profile name (lower case)."""
+    from fragility.profiles import shipped
 
-    return list(profiles.BUILTIN_PROFILES)
+    return shipped.names()
 
 
 def _float_pair(line: str, path: Path, lineno: int):
@@ -56,48 +52,11 @@ def _float_pair(line: str, path: Path, lineno: int):
 
 
 def read_simpack(path: Path) -> tuple[str, np.ndarray, np.ndarray]:
-    """(kind, y_mm, z_mm) from a SIMPACK .prw/.prr file, z as in the file (downward)."""
-    text = _read_text(path)
-    kind = {".prw": "wheel", ".prr": "rail"}.get(path.suffix.lower())
-    factor = 1.0
-    in_points = False
-    seen_points = False
-    ys, zs = [], []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("!")[0].split("%")[0].strip()
-        if not line:
-            continue
-        low = line.lower()
-        if low.startswith("point.begin"):
-            in_points, seen_points = True, True
-            continue
-        if low.startswith("point.end"):
-            in_points = False
-            continue
-        if in_points:
-            y, z = _float_pair(line, path, lineno)
-            ys.append(y)
-            zs.append(z)
-            continue
-        m = re.match(r"type\s*=\s*(-?\d+)", low)
-        if m:
-            kind = {"1": "wheel", "0": "rail"}.get(m.group(1), kind)
-        m = re.match(r"units\.len\.f\s*=\s*([-+0-9.eE]+)", low)
-        if m:
-            try:
-                f = float(m.group(1))
-            except ValueError:
-                raise UserInputError(f"{path}: line {lineno}: bad units.len.f value") from None
-            if not f > 0:
-                raise UserInputError(f"{path}: line {lineno}: units.len.f must be positive")
-            factor = 1000.0 / f
-    if not seen_points:
-        raise UserInputError(f"{path}: no point.begin … point.end block (not a SIMPACK profile file?)")
-    if in_points:
-        raise UserInputError(f"{path}: point.begin without point.end (truncated file?)")
-    if kind is None:
-        raise UserInputError(f"{path}: cannot tell wheel from rail (use .prw or .prr, or 'type = 1|0')")
-    return kind, np.array(ys) * factor, np.array(zs) * factor
+    """(kind, y_mm, z_mm) from a SIMPACK .prw/.prr file, modifications applied, z downward
+    (:func:`fragility.profiles.simpack.read_simpack`)."""
+    from fragility.profiles import simpack
+
+    return simpack.read_simpack(Path(path))
 
 
 def read_columns(path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -125,15 +84,18 @@ def _read_text(path: Path) -> str:
         raise UserInputError(f"{path}: cannot read profile file ({exc.__class__.__name__})") from None
 
 
-def _orient(kind: str, x: np.ndarray, h: np.ndarray, path: Path) -> np.ndarray:
-    """Flip the vertical sense when needed so that h points at the other body."""
+def _orient(kind: str, x: np.ndarray, h: np.ndarray, path: Path, simpack: bool = False) -> np.ndarray:
+    """Flip the vertical sense when needed so that h points at the other body; refuse a wheel
+    whose flange lies at positive lateral position."""
     if kind == "wheel":
         # the flange: the largest excursion from the height at the rolling circle (x nearest 0)
         h0 = h[np.argmin(np.abs(x))]
         if (h0 - h.min()) > (h.max() - h0):
             h = -h
         if x[np.argmax(h)] > 0:
-            raise UserInputError(f"{path}: the flange must lie at negative lateral position (mirror the file)")
+            fix = "set mirror.y = 1 in its spline block" if simpack else "mirror the file (y -> -y)"
+            raise UserInputError(f"{path}: the flange lies at positive lateral position "
+                                 f"(y = {x[np.argmax(h)]:.2f} mm); it must lie at negative y: {fix}")
     else:
         mid = (x > x.min() + 0.25 * np.ptp(x)) & (x < x.max() - 0.25 * np.ptp(x))
         if mid.any() and np.mean(h[~mid]) > np.mean(h[mid]):
@@ -142,21 +104,47 @@ def _orient(kind: str, x: np.ndarray, h: np.ndarray, path: Path) -> np.ndarray:
     return h
 
 
-def load_profile(spec: str, kind: str | None = None, step_mm: float = 0.1):
-    """A profile from a built-in name or a file; ``kind`` ("wheel"/"rail") checks what the caller expects.
+def monotonic_points(x, h, path) -> tuple[np.ndarray, np.ndarray]:
+    """The points in increasing x; refuses points that turn back in x (not a single-valued
+    profile). A row repeated exactly (same x and h as the one before) is dropped."""
+    x = np.asarray(x, float)
+    h = np.asarray(h, float)
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(h))):
+        raise UserInputError(f"{path}: profile points must be finite numbers (NaN or inf found)")
+    repeat = np.concatenate([[False], (np.diff(x) == 0) & (np.diff(h) == 0)])
+    x, h = x[~repeat], h[~repeat]
+    d = np.diff(x)
+    if x.size > 1 and not (np.all(d > 0) or np.all(d < 0)):
+        sense = 1.0 if np.sum(d > 0) >= np.sum(d < 0) else -1.0
+        i = int(np.nonzero(sense * d <= 0)[0][0]) + 1
+        raise UserInputError(f"{path}: points are not monotonic in lateral position (point {i + 1}: "
+                             f"y = {x[i]:g} after {x[i - 1]:g}); a profile must be a single-valued "
+                             "function of y, in increasing or decreasing order")
+    if x.size > 1 and d[0] < 0:
+        x, h = x[::-1], h[::-1]
+    return x, h
 
-    Returns an analytic profile for built-ins, a sampled one for files.
+
+def load_profile(spec: str, kind: str | None = None, step_mm: float = 0.1):
+    """A profile from a shipped name or a file; ``kind`` ("wheel"/"rail") checks what the caller expects.
+
+    Returns an analytic profile for the arc constructions (``lma``, ``chn60``), a sampled one
+    for the shipped tables and for files.
     """
-    builtin = _builtin(spec)
-    if builtin is not None:
-        if kind is not None and builtin.kind != kind:
-            raise UserInputError(f"{spec} is a {builtin.kind} profile, not a {kind} profile")
-        return builtin
+    from fragility.profiles import shipped
+
+    entry = shipped.find(spec)
+    if entry is not None:
+        if kind is not None and entry.kind != kind:
+            raise UserInputError(f"{spec} is a {entry.kind} profile, not a {kind} profile")
+        return shipped.build(entry.name, step_mm)
     path = Path(spec)
     if not path.exists():
         raise UserInputError(f"{spec}: neither a built-in profile ({', '.join(builtin_names())}) nor an existing file")
-    if path.suffix.lower() in (".prw", ".prr"):
+    is_simpack = path.suffix.lower() in (".prw", ".prr")
+    if is_simpack:
         file_kind, x, h = read_simpack(path)
+        h = h if file_kind == "wheel" else -h          # SIMPACK z downward; h toward the other body
     else:
         x, h = read_columns(path)
         file_kind = kind
@@ -168,7 +156,8 @@ def load_profile(spec: str, kind: str | None = None, step_mm: float = 0.1):
         raise UserInputError(f"{path}: is a {file_kind} profile, expected a {kind} profile")
     if x.size < 8:
         raise UserInputError(f"{path}: a profile needs at least 8 points, found {x.size}")
-    h = _orient(file_kind, x, h, path)
+    x, h = monotonic_points(x, h, path)
+    h = _orient(file_kind, x, h, path, simpack=is_simpack)
     from kernels import profiles
 
     try:

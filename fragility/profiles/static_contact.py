@@ -58,16 +58,21 @@ class ContactRequest:
 
 
 def build_contact_tables(req: ContactRequest):
+    return tables_for(req.wheel_profile, req.rail_profile, gauge_mm=req.gauge_mm,
+                      back_to_back_mm=req.back_to_back_mm, nominal_radius_m=req.nominal_radius_m,
+                      rail_cant=req.rail_cant, friction=req.friction,
+                      seed_curvature_signs=req.seed_curvature_signs, patch_curvature=not req.point_curvature)
+
+
+def tables_for(wheel_profile: str, rail_profile: str, **assembly):
+    """Contact tables of a wheel and a rail (shipped names or files) on an assembly
+    (:class:`kernels.contact_tables.Assembly` keywords); bad input as UserInputError."""
     from kernels.contact_tables import Assembly, build_tables
 
-    wheel = load_profile(req.wheel_profile, kind="wheel")
-    rail = load_profile(req.rail_profile, kind="rail")
+    wheel = load_profile(wheel_profile, kind="wheel")
+    rail = load_profile(rail_profile, kind="rail")
     try:
-        asm = Assembly(gauge_mm=req.gauge_mm, back_to_back_mm=req.back_to_back_mm,
-                       nominal_radius_m=req.nominal_radius_m, rail_cant=req.rail_cant,
-                       friction=req.friction, seed_curvature_signs=req.seed_curvature_signs,
-                       patch_curvature=not req.point_curvature)
-        return build_tables(wheel, rail, asm)
+        return build_tables(wheel, rail, Assembly(**assembly))
     except ValueError as exc:
         raise UserInputError(str(exc)) from None
 
