@@ -44,13 +44,27 @@ def _case_rng(row, model: bool = True) -> np.random.Generator:
     return np.random.default_rng(key)
 
 
+def profile_factor(row) -> float:
+    """The stand-in's factor on the demands of a profile pair: 1 for the default pair, else a
+    fixed number in [0.9, 1.1) from the pair's names (profile files count by their file name)."""
+    from pathlib import Path
+
+    from fragility.campaign.config import DEFAULT_PROFILES
+
+    names = tuple(Path(str(row.get(col, default))).name.lower()
+                  for col, default in zip(("wheel_profile", "rail_profile"), DEFAULT_PROFILES))
+    if names == DEFAULT_PROFILES:
+        return 1.0
+    return 0.9 + 0.2 * (zlib.crc32("/".join(names).encode()) % 1000) / 1000.0
+
+
 def fake_case(row) -> dict:
     """The outputs of one case (a dict of every maximum and flag column)."""
     im = float(row["im"]) if "im" in row else float(row["scale_factor"]) * 0.35
     shared = _case_rng(row, model=False).standard_normal(6)
     own = _case_rng(row).standard_normal(6)
     eps = np.sqrt(0.8) * shared + np.sqrt(0.2) * own
-    factor = MODEL_FACTOR.get(int(row["model"]), 1.0) * (float(row["speed_kmh"]) / 300.0) ** 0.3
+    factor = MODEL_FACTOR.get(int(row["model"]), 1.0) * (float(row["speed_kmh"]) / 300.0) ** 0.3 * profile_factor(row)
     base = factor * (im / 0.35) ** 0.9 * np.exp(0.25 * eps)
     qp, dpp = 0.8 * base[0], 0.8 * 1.1 * base[1]
     sum_q, lift = 55.0 * 0.9 * base[2], 25.0 * 0.6 * base[3] ** 1.5

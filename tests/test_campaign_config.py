@@ -35,7 +35,8 @@ def test_default_campaign_has_record_to_record_variability():
 def test_example_campaign_loads_and_counts_cases():
     c = load_campaign(REPO / "campaigns" / "example.toml")
     assert c.name == "example"
-    assert c.n_records == 3 and c.n_cases == 3 * 5 * 2 * 2 * 4
+    assert c.n_records == 3 and c.n_cases == 3 * 5 * 2 * 2 * 4 * 2  # records x levels x realizations x speeds x models x pairs
+    assert [(p.wheel.name, p.rail.name) for p in c.profiles] == [("lma", "chn60"), ("lma", "60n")]
     assert [lim.name for lim in c.limits] == ["dpp65"]
     assert c.limit_states()["dpp65"].limit == 0.65
     assert c.limit_states()["qp"].limit == 0.8  # shipped limits kept

@@ -16,9 +16,11 @@ def _small():
 
 
 def test_column_set_matches_the_issue():
-    """The results schema: 11 inputs, 7 overall maxima, 5 x 8 per-wheel, 4 per-wheelset maxima, 2 flags = 64."""
+    """The results schema: 13 inputs (the profile pair's two among them), 7 overall maxima, 5 x 8
+    per-wheel, 4 per-wheelset maxima, 2 flags = 66."""
     names = rs.COLUMN_NAMES
-    assert len(names) == 11 + 7 + 5 * 8 + 4 + 2 == 64
+    assert len(names) == 13 + 7 + 5 * 8 + 4 + 2 == 66
+    assert rs.INPUT_COLUMNS[-2:] == ("wheel_profile", "rail_profile")
     assert len(set(names)) == len(names)
     assert names[:3] == ("case_id", "batch_id", "model")
     for prefix in ("max_qp", "max_dpp", "max_fy_kN", "max_fz_kN", "max_lift_mm"):
@@ -96,3 +98,12 @@ def test_manifest_is_json_object(tmp_path):
     (tmp_path / "manifest.json").write_text(json.dumps([1, 2]))
     with pytest.raises(UserInputError):
         rs.read_manifest(tmp_path)
+
+
+def test_a_table_without_profile_columns_ran_the_default_pair():
+    """Schema version 1 tables (before profile pairs were a factor) read as LMA on CHN60."""
+    table = rs.synthetic_results({1: 0.3}, {1: 0.4}, n_records=2, n_irregularity=1, im_levels=(0.2,), seed=1)
+    old = table.drop(columns=["wheel_profile", "rail_profile"])
+    again = rs.validate_results(old)
+    assert set(again["wheel_profile"]) == {"lma"} and set(again["rail_profile"]) == {"chn60"}
+    pd.testing.assert_frame_equal(again[list(rs.COLUMN_NAMES)], table[list(rs.COLUMN_NAMES)])

@@ -2,21 +2,25 @@
 
 The case table has one row per simulation. Common random numbers: the cases are built from
 *input groups* — one (record, intensity level, irregularity sample, speed) each — and every
-group is run once under every chosen model, so Models 1–4 see exactly the same record, scale
-factor, track sample and speed and can be compared pair by pair. All randomness is drawn here,
+group is run once under every chosen profile pair and model, so Models 1–4 (and the wheel/rail
+profile pairs of ``[[profiles]]``) see exactly the same record, scale factor, track sample and
+speed and can be compared case by case. All randomness is drawn here,
 on the host, from the campaign's master seed (numpy ``SeedSequence``), and stored in the row:
 
 * ``irregularity_seed`` of sample i: ``SeedSequence(master_seed, spawn_key=(0, i))`` — the same
   track for every record, level, speed and model, so sample i is one physical track;
 * synthetic set j without its own seed: ``SeedSequence(master_seed, spawn_key=(1, j))``.
 
-Rows are sorted group by group (record, level, irregularity sample, speed; then model), and a
-batch holds ``batch_size // n_models`` whole groups, so no group is ever split across batches.
+Rows are sorted pair by pair, then group by group (record, level, irregularity sample, speed;
+then model), and a batch holds ``batch_size // n_models`` whole groups of one pair, so no group
+is ever split across batches and a batch needs one set of contact tables.
 
 Columns of the case table (the :data:`CASE_COLUMNS`): the input columns of
 :mod:`fragility.campaign.schema` (``case_id`` … ``duration_s``) plus ``group_id`` (the input
-group), ``record_spec`` (what the simulator loads: a shipped name, or ``records/<name>.AT2``
-relative to the results directory) and ``record_im`` (the unscaled record's PGA or Sa(T1), g).
+group, the same under every pair), ``record_spec`` (what the simulator loads: a shipped name, or
+``records/<name>.AT2`` relative to the results directory), ``record_im`` (the unscaled record's
+PGA or Sa(T1), g) and ``wheel_profile_spec`` / ``rail_profile_spec`` (a shipped name, or
+``profiles/<file name>`` relative to the results directory).
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ SYNTHETIC_STREAM = 1
 #: folder of the results directory where non-shipped records are written (AT2)
 RECORDS_DIR = "records"
 
-CASE_COLUMNS = INPUT_COLUMNS + ("group_id", "record_spec", "record_im")
+CASE_COLUMNS = INPUT_COLUMNS + ("group_id", "record_spec", "record_im", "wheel_profile_spec", "rail_profile_spec")
 
 
 @dataclass(frozen=True)
@@ -126,12 +130,9 @@ def record_intensity(record: Record, measure: str, period_s: float | None = None
     return float(value)
 
 
-def build_case_table(campaign: Campaign, records: list[CampaignRecord] | None = None) -> pd.DataFrame:
-    """One row per case (see the module docstring), sorted group by group, with batch ids."""
-    records = load_records(campaign) if records is None else records
+def _input_groups(campaign: Campaign, records: list[CampaignRecord]) -> list[tuple]:
+    """(record, its unscaled IM, level, irregularity sample, speed) of every input group, in order."""
     im = campaign.intensity
-    seeds = irregularity_seeds(campaign.master_seed, campaign.track.realizations)
-    models = list(campaign.models)
     groups = []
     for rec in records:
         rec_im = record_intensity(rec.record, im.measure, im.period_s)
@@ -139,26 +140,42 @@ def build_case_table(campaign: Campaign, records: list[CampaignRecord] | None = 
             for i_irr in range(campaign.track.realizations):
                 for speed in campaign.vehicle.speeds_kmh:
                     groups.append((rec, rec_im, level, i_irr, speed))
+    return groups
+
+
+def build_case_table(campaign: Campaign, records: list[CampaignRecord] | None = None) -> pd.DataFrame:
+    """One row per case (see the module docstring), sorted pair by pair and group by group, with
+    batch ids: a batch holds whole input groups of one profile pair."""
+    records = load_records(campaign) if records is None else records
+    seeds = irregularity_seeds(campaign.master_seed, campaign.track.realizations)
+    models = list(campaign.models)
+    groups = _input_groups(campaign, records)
     groups_per_batch = campaign.batch_size // len(models)
+    batches_per_pair = -(-len(groups) // groups_per_batch)
     rows = []
-    for group_id, (rec, rec_im, level, i_irr, speed) in enumerate(groups):
-        for model in models:
-            rows.append({
-                "case_id": len(rows),
-                "batch_id": group_id // groups_per_batch,
-                "model": model,
-                "record": rec.name,
-                "im_name": im.measure,
-                "im": float(level),
-                "scale_factor": float(level) / rec_im,
-                "irregularity_sample": i_irr,
-                "irregularity_seed": int(seeds[i_irr]),
-                "speed_kmh": float(speed),
-                "duration_s": float(campaign.duration_s),
-                "group_id": group_id,
-                "record_spec": rec.spec,
-                "record_im": rec_im,
-            })
+    for i_pair, pair in enumerate(campaign.profiles):
+        for group_id, (rec, rec_im, level, i_irr, speed) in enumerate(groups):
+            for model in models:
+                rows.append({
+                    "case_id": len(rows),
+                    "batch_id": i_pair * batches_per_pair + group_id // groups_per_batch,
+                    "model": model,
+                    "record": rec.name,
+                    "im_name": campaign.intensity.measure,
+                    "im": float(level),
+                    "scale_factor": float(level) / rec_im,
+                    "irregularity_sample": i_irr,
+                    "irregularity_seed": int(seeds[i_irr]),
+                    "speed_kmh": float(speed),
+                    "duration_s": float(campaign.duration_s),
+                    "wheel_profile": pair.wheel.name,
+                    "rail_profile": pair.rail.name,
+                    "group_id": group_id,
+                    "record_spec": rec.spec,
+                    "record_im": rec_im,
+                    "wheel_profile_spec": pair.wheel.spec,
+                    "rail_profile_spec": pair.rail.spec,
+                })
     table = pd.DataFrame(rows, columns=list(CASE_COLUMNS))
     return table.astype({"case_id": "int64", "batch_id": "int64", "model": "int64", "irregularity_sample": "int64",
                          "irregularity_seed": "int64", "group_id": "int64"})

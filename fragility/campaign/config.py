@@ -31,6 +31,8 @@ from fragility.errors import UserInputError
 
 #: contact models (docs/design.md §2)
 MODELS = (1, 2, 3, 4)
+#: the wheel and rail profile of a campaign that names no [[profiles]] (shipped names)
+DEFAULT_PROFILES = ("lma", "chn60")
 #: intensity measures a record can be scaled to (both in g); sa_g is Sa(T1, 5 %)
 IM_MEASURES = ("pga_g", "sa_g")
 #: damping ratio of the Sa(T1) intensity measure
@@ -125,6 +127,38 @@ class IntensityConfig:
 
 
 @dataclass(frozen=True)
+class ProfileSide:
+    """The wheel or the rail of a profile pair: a shipped name, or a file (absolute ``path``,
+    named after its file name, identified by its content hash)."""
+
+    name: str
+    path: str | None = None
+    sha256: str | None = None
+
+    @property
+    def spec(self) -> str:
+        """What the simulator loads: the shipped name, or ``profiles/<file name>`` in the store."""
+        return self.name if self.path is None else f"{PROFILES_DIR}/{self.name}"
+
+    def to_dict(self) -> dict:
+        return {"name": self.name} if self.path is None else {"name": self.name, "sha256": self.sha256}
+
+
+@dataclass(frozen=True)
+class ProfilePair:
+    """One wheel/rail profile pair of the campaign's profile factor ([[profiles]])."""
+
+    wheel: ProfileSide
+    rail: ProfileSide
+
+
+#: the pair of a campaign without [[profiles]]
+DEFAULT_PROFILE_PAIRS = (ProfilePair(ProfileSide(DEFAULT_PROFILES[0]), ProfileSide(DEFAULT_PROFILES[1])),)
+#: folder of the results directory where profile files are copied
+PROFILES_DIR = "profiles"
+
+
+@dataclass(frozen=True)
 class LimitConfig:
     """A limit state in the format of ``fragility/data/limits.json`` (``column > limit`` exceeds)."""
 
@@ -158,6 +192,7 @@ class Campaign:
     vehicle: VehicleConfig = VehicleConfig()
     track: TrackConfig = TrackConfig()
     limits: tuple[LimitConfig, ...] = ()
+    profiles: tuple[ProfilePair, ...] = DEFAULT_PROFILE_PAIRS
     simulation: SimulationConfig = field(default=SimulationConfig(), compare=False)
     #: where the campaign came from and its text (not part of the hash)
     origin: str = field(default="", compare=False)
@@ -165,7 +200,7 @@ class Campaign:
 
     def to_dict(self) -> dict:
         """The canonical, JSON-ready form (what the manifest stores and the hash covers)."""
-        return {
+        out = {
             "name": self.name,
             "description": self.description,
             "master_seed": self.master_seed,
@@ -190,6 +225,9 @@ class Campaign:
                                   "description": lim.description, "source": lim.source}
                        for lim in sorted(self.limits, key=lambda x: x.name)},
         }
+        if self.profiles != DEFAULT_PROFILE_PAIRS:  # absent for the default pair: older stores keep their hash
+            out["profiles"] = [{"wheel": p.wheel.to_dict(), "rail": p.rail.to_dict()} for p in self.profiles]
+        return out
 
     @property
     def config_hash(self) -> str:
@@ -203,7 +241,7 @@ class Campaign:
     @property
     def n_cases(self) -> int:
         return (self.n_records * len(self.intensity.levels) * self.track.realizations
-                * len(self.vehicle.speeds_kmh) * len(self.models))
+                * len(self.vehicle.speeds_kmh) * len(self.models) * len(self.profiles))
 
     def simulation_settings(self) -> dict:
         """Keyword arguments of ``fragility.campaign.simulation.SimulationSettings`` fixed by the campaign."""
@@ -266,6 +304,7 @@ _TOP_FIELDS = {
     "ground_motions": _Field("table"),
     "intensity": _Field("table"),
     "limits": _Field("table", {}),
+    "profiles": _Field("tables", []),
     "simulation": _Field("table", {}),
 }
 _VEHICLE_FIELDS = {"preset": _Field("str", "crh2"), "speeds_kmh": _Field("floats", [300.0])}
@@ -281,6 +320,7 @@ _SYNTHETIC_FIELDS = {"kind": _Field("str", "clough_penzien"), "site": _Field("st
 _INTENSITY_FIELDS = {"measure": _Field("str", "pga_g"), "levels": _Field("floats"),
                      "period_s": _Field("float", None)}
 _SIMULATION_FIELDS = {"arch": _Field("str", "cpu")}
+_PROFILE_FIELDS = {"wheel": _Field("str", DEFAULT_PROFILES[0]), "rail": _Field("str", DEFAULT_PROFILES[1])}
 _LIMIT_FIELDS = {"column": _Field("str"), "limit": _Field("float"), "unit": _Field("str", "-"),
                  "description": _Field("str", ""), "source": _Field("str", "campaign")}
 
@@ -674,6 +714,59 @@ def _limits(table: dict, problems: _Problems) -> tuple[LimitConfig, ...] | None:
     return tuple(out)
 
 
+def _profile_side(text: str, kind: str, where: str, base_dir: Path, problems: _Problems) -> ProfileSide | None:
+    """A shipped profile name, or a profile file relative to the campaign's folder (read now, so
+    a bad file is reported before anything runs)."""
+    from fragility.profiles import shipped
+    from fragility.profiles.files import load_profile
+
+    entry = shipped.find(text)
+    if entry is not None:
+        if entry.kind != kind:
+            problems.add(where, f"{text!r} is a shipped {entry.kind} profile, not a {kind} profile")
+            return None
+        return ProfileSide(entry.name)
+    path = Path(text).expanduser()
+    path = path if path.is_absolute() else base_dir / path
+    if not path.is_file():
+        problems.add(where, f"neither a shipped {kind} profile ({', '.join(n for n in shipped.names() if shipped.find(n).kind == kind)}) "
+                            f"nor a file: {path}")
+        return None
+    try:
+        load_profile(str(path), kind=kind)
+    except UserInputError as exc:
+        problems.add(where, str(exc))
+        return None
+    return ProfileSide(path.name, str(path.resolve()), _file_sha256(path))
+
+
+def _profiles(entries, base_dir: Path, problems: _Problems) -> tuple[ProfilePair, ...] | None:
+    if not entries:
+        return DEFAULT_PROFILE_PAIRS
+    pairs = []
+    for i, entry in enumerate(entries):
+        where = f"profiles[{i}]"
+        spec = _read_table(entry, where, _PROFILE_FIELDS, problems)
+        if spec["wheel"] is None or spec["rail"] is None:
+            return None
+        wheel = _profile_side(spec["wheel"], "wheel", _join(where, "wheel"), base_dir, problems)
+        rail = _profile_side(spec["rail"], "rail", _join(where, "rail"), base_dir, problems)
+        if wheel is None or rail is None:
+            return None
+        pair = ProfilePair(wheel, rail)
+        if any((p.wheel.name, p.rail.name) == (wheel.name, rail.name) for p in pairs):
+            problems.add(where, f"the pair {wheel.name}/{rail.name} is given twice")
+            return None
+        pairs.append(pair)
+    files = {}
+    for pair in pairs:
+        for side in (pair.wheel, pair.rail):
+            if side.path is not None and files.setdefault(side.name, side.path) != side.path:
+                problems.add("profiles", f"two different profile files are named {side.name!r}; rename one")
+                return None
+    return tuple(pairs)
+
+
 # ---------------------------------------------------------------------------------------------
 # entry points
 # ---------------------------------------------------------------------------------------------
@@ -713,13 +806,14 @@ def parse_campaign(data: dict, origin: str = "campaign", base_dir: str | Path = 
     intensity = _intensity(top["intensity"], problems) if top["intensity"] is not None else None
     limits = _limits(top["limits"], problems) if top["limits"] is not None else None
     simulation = _simulation(top["simulation"], problems) if top["simulation"] is not None else None
+    profiles = _profiles(top["profiles"], base_dir, problems) if top["profiles"] is not None else None
 
     if problems.lines:
         raise CampaignError(origin, problems.lines)
     return Campaign(name=name, description=top["description"], master_seed=top["master_seed"],
                     batch_size=top["batch_size"], duration_s=top["duration_s"], dt_s=top["dt_s"], models=models,
                     vehicle=vehicle, track=track, ground_motions=gm, intensity=intensity, limits=limits,
-                    simulation=simulation, origin=origin, source_text=source_text)
+                    profiles=profiles, simulation=simulation, origin=origin, source_text=source_text)
 
 
 def parse_campaign_text(text: str, origin: str = "campaign", base_dir: str | Path = ".",

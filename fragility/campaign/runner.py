@@ -39,7 +39,7 @@ from pathlib import Path
 import pandas as pd
 
 from fragility.errors import UserInputError
-from fragility.campaign.schema import COLUMN_NAMES, INPUT_COLUMNS
+from fragility.campaign.schema import COLUMN_NAMES, INPUT_COLUMNS, with_default_profiles
 from fragility.campaign.settings import SimulationSettings
 
 EXECUTORS = ("local", "dask")
@@ -126,7 +126,8 @@ def merge_outputs(cases: pd.DataFrame, out, batch_id: int) -> pd.DataFrame:
         raise RuntimeError(f"{where} does not hold exactly one row per case it was given "
                            f"({len(out)} rows for {len(cases)} cases)")
     outputs = out[["case_id", *OUTPUT_COLUMNS]].assign(case_id=ids)
-    rows = cases[list(INPUT_COLUMNS)].merge(outputs, on="case_id", how="left", validate="one_to_one")
+    rows = with_default_profiles(cases)[list(INPUT_COLUMNS)].merge(outputs, on="case_id", how="left",
+                                                                   validate="one_to_one")
     return rows[list(COLUMN_NAMES)]
 
 
@@ -134,9 +135,10 @@ def simulate_batch(root, batch_id: int, cases: pd.DataFrame, settings: dict, sim
                    threads: int | None = None, progress=None) -> dict:
     """Run one batch and write its batch file to the store at ``root``; return a small summary.
 
-    ``cases`` are the batch's rows of the case table. The simulator sees them with ``record``
-    replaced by what it loads (a shipped name or an absolute record path); the written rows keep
-    the record's name. ``progress(fraction, simulated_seconds)`` is passed on to the simulator.
+    ``cases`` are the batch's rows of the case table. The simulator sees them with ``record``,
+    ``wheel_profile`` and ``rail_profile`` replaced by what it loads (a shipped name or an
+    absolute path); the written rows keep the names. ``progress(fraction, simulated_seconds)`` is
+    passed on to the simulator.
     """
     from fragility.campaign.store import ResultsStore
 
@@ -147,6 +149,10 @@ def simulate_batch(root, batch_id: int, cases: pd.DataFrame, settings: dict, sim
     cases = cases.reset_index(drop=True)
     sim_cases = cases.assign(record_name=cases["record"],
                              record=[store.resolve_record(spec) for spec in cases["record_spec"]])
+    if "wheel_profile_spec" in cases.columns:  # case tables written before profile pairs were a factor lack them
+        sim_cases = sim_cases.assign(
+            wheel_profile=[store.resolve_profile(spec) for spec in cases["wheel_profile_spec"]],
+            rail_profile=[store.resolve_profile(spec) for spec in cases["rail_profile_spec"]])
     out = simulate(sim_cases, settings_obj, progress)
     rows = merge_outputs(cases, out, batch_id)
     store.write_batch(batch_id, rows)

@@ -26,11 +26,13 @@ import numpy as np
 import pandas as pd
 
 from fragility.campaign.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re-exported: the IM names a case may carry
+from fragility.campaign.config import DEFAULT_PROFILES
 from fragility.campaign.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
 from fragility.errors import UserInputError
 
 #: version of the column set below; bump it when a column changes meaning
-SCHEMA_VERSION = 1
+#: (2: wheel_profile and rail_profile added; a version-1 table ran LMA on CHN60 and reads as such)
+SCHEMA_VERSION = 2
 
 WHEELS = tuple(f"w{i_ws}{side}" for i_ws in range(1, 5) for side in ("l", "r"))
 WHEELSETS = tuple(f"ws{i_ws}" for i_ws in range(1, 5))
@@ -66,6 +68,8 @@ def _build_columns() -> tuple[Column, ...]:
         Column("irregularity_seed", "int", "seed that generated that irregularity sample"),
         Column("speed_kmh", "float", "train speed, km/h"),
         Column("duration_s", "float", "simulated duration, s"),
+        Column("wheel_profile", "str", "wheel profile of the case: a shipped name ('lma', 'lmb', ...) or a file's name"),
+        Column("rail_profile", "str", "rail profile of the case: a shipped name ('chn60', '60n', ...) or a file's name"),
         # --- maxima over the run -----------------------------------------------------------
         Column("max_qp", "float", "largest derailment coefficient Q/P over all wheels and time (-)"),
         Column("max_dpp", "float", "largest wheel unloading rate dP/P over all wheels and time (-)"),
@@ -102,11 +106,14 @@ COLUMN_DOCS: dict[str, str] = {c.name: c.doc for c in COLUMNS}
 _NUMPY_DTYPE = {"int": "int64", "float": "float64", "bool": "bool", "str": object}
 
 #: columns that identify what was simulated (the rest are outputs)
-INPUT_COLUMNS = COLUMN_NAMES[:11]
+INPUT_COLUMNS = COLUMN_NAMES[:13]
+#: the profile pair of a case, and the pair every table written before pairs were a factor ran
+PROFILE_COLUMNS = ("wheel_profile", "rail_profile")
+DEFAULT_PROFILE_PAIR = {"wheel_profile": DEFAULT_PROFILES[0], "rail_profile": DEFAULT_PROFILES[1]}
 #: maxima that the Models 1-4 comparison works on (overall and per wheel / wheelset)
 MAXIMA_COLUMNS = tuple(c.name for c in COLUMNS if c.name.startswith("max_") and c.kind == "float")
 #: columns that pair cases across models (common random numbers, docs/design.md §4)
-PAIR_KEYS = ("record", "irregularity_sample", "speed_kmh", "im_name", "im")
+PAIR_KEYS = ("record", "irregularity_sample", "speed_kmh", "im_name", "im", "wheel_profile", "rail_profile")
 #: columns whose combination is one bootstrap group (resampled as a whole)
 GROUP_KEYS = ("record", "irregularity_sample")
 
@@ -121,8 +128,10 @@ def validate_results(table: pd.DataFrame, source: str = "results table") -> pd.D
 
     Integers must be integers (no NaN), floats numeric, flags boolean (or 0/1), strings
     non-null; ``model`` in 1–4, ``im_name`` in :data:`IM_NAMES`, ``im`` > 0, ``case_id`` unique.
+    A table without the profile columns (schema version 1) ran the default pair and gets it.
     Raises :class:`UserInputError` with the first problem found.
     """
+    table = with_default_profiles(table)
     missing = [name for name in COLUMN_NAMES if name not in table.columns]
     if missing:
         more = f" (and {len(missing) - 5} more)" if len(missing) > 5 else ""
@@ -163,6 +172,17 @@ def validate_results(table: pd.DataFrame, source: str = "results table") -> pd.D
             dup = int(out.loc[out["case_id"].duplicated(), "case_id"].iloc[0])
             raise UserInputError(f"{source}: case_id {dup} appears more than once")
     return out
+
+
+def with_default_profiles(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with the default profile pair filled in where its profile columns are absent."""
+    absent = {k: v for k, v in DEFAULT_PROFILE_PAIR.items() if k not in table.columns}
+    return table.assign(**absent) if absent else table
+
+
+def profile_pair_label(wheel_profile: str, rail_profile: str) -> str:
+    """How a profile pair is named in tables and figures: ``wheel/rail``."""
+    return f"{wheel_profile}/{rail_profile}"
 
 
 def batch_files(path: str | Path) -> list[Path]:
@@ -207,7 +227,7 @@ def read_results_dir(path: str | Path) -> pd.DataFrame:
         except Exception as exc:  # pyarrow raises several types for a damaged file
             raise UserInputError(f"cannot read batch file {file}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
     for file, frame in zip(files, frames):
-        missing = [name for name in COLUMN_NAMES if name not in frame.columns]
+        missing = [name for name in COLUMN_NAMES if name not in with_default_profiles(frame).columns]
         if missing:
             raise UserInputError(f"batch file {file.name}: missing column(s) {', '.join(missing[:5])}")
     table = pd.concat(frames, ignore_index=True)
@@ -259,6 +279,7 @@ def synthetic_results(
     demand_dispersion: float = 0.3,
     batch_size: int = 32,
     seed: int = 0,
+    profile_pair: tuple[str, str] = DEFAULT_PROFILES,
 ) -> pd.DataFrame:
     """A results table whose Q/P exceedance follows a known lognormal fragility per model.
 
@@ -325,6 +346,8 @@ def synthetic_results(
                 "irregularity_seed": 1000 + i_irr,
                 "speed_kmh": v,
                 "duration_s": 10.0,
+                "wheel_profile": profile_pair[0],
+                "rail_profile": profile_pair[1],
                 "max_qp": qp,
                 "max_dpp": dpp,
                 "max_sum_q_kN": sum_q,

@@ -16,7 +16,8 @@ import pandas as pd
 
 from fragility.campaign import static_cache
 from fragility.errors import UserInputError
-from fragility.campaign.schema import WHEELS
+from fragility.campaign.config import DEFAULT_PROFILES
+from fragility.campaign.schema import WHEELS, with_default_profiles
 from fragility.campaign.settings import SimulationSettings
 
 #: derived static states and contact tables, per (vehicle, track, wheel step) — computed once
@@ -46,15 +47,19 @@ def init_backend(arch: str = "cpu", threads: int | None = None) -> str:
         raise UserInputError(f"{exc}; run on the CPU instead (arch cpu)") from None
 
 
-def _model_setup(settings: SimulationSettings):
+def _model_setup(settings: SimulationSettings, profile_pair: tuple[str, str] = DEFAULT_PROFILES):
+    """Parameters, contact tables and static states of one vehicle/track and wheel/rail profile
+    pair (shipped names or files), built once per process."""
     from fragility.campaign.params import load_model_params
+    from fragility.profiles.files import load_profile
     from kernels.contact_tables import Assembly, build_tables
 
-    key = (settings.vehicle, settings.track, settings.wheel_step_mm, settings.fast_contact_scan)
+    key = (settings.vehicle, settings.track, settings.wheel_step_mm, settings.fast_contact_scan, tuple(profile_pair))
     if key not in _CACHE:
         params = load_model_params(settings.vehicle, settings.track)
         r0 = params.vehicle["nominal_radius_m"]
-        plain = build_tables(assembly=Assembly(nominal_radius_m=r0), wheel_step_mm=settings.wheel_step_mm)
+        wheel, rail = load_profile(profile_pair[0], kind="wheel"), load_profile(profile_pair[1], kind="rail")
+        plain = build_tables(wheel, rail, assembly=Assembly(nominal_radius_m=r0), wheel_step_mm=settings.wheel_step_mm)
         spin_name = "spin_" + static_cache.key(plain.floats, plain.ints, label="centred rolling radius")
         stored = static_cache.load(spin_name)
         if stored is not None:
@@ -62,7 +67,7 @@ def _model_setup(settings: SimulationSettings):
         else:
             spin = centred_rolling_radius(plain)
             static_cache.save(spin_name, {"spin_radius_m": np.asarray(spin)})
-        tables = build_tables(assembly=Assembly(nominal_radius_m=r0, spin_radius_m=spin),
+        tables = build_tables(wheel, rail, assembly=Assembly(nominal_radius_m=r0, spin_radius_m=spin),
                               wheel_step_mm=settings.wheel_step_mm, fast_scan=settings.fast_contact_scan)
         _CACHE[key] = {"params": params, "tables": tables, "static": {}, "static_name": None}
     return _CACHE[key]
@@ -139,9 +144,28 @@ def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_lengt
 
 def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSettings(), progress=None,
               history_case_ids=(), history_decimation: int = 10, sim_overrides: dict | None = None) -> SimulationResult:
-    """Simulate the rows of ``cases`` in one batch kernel (see module docstring). ``sim_overrides``:
-    simulator constants by :data:`kernels.batch.SIM_SLOTS` name (benchmarks/stage_costs.py switches
-    stages off with ``profile_skip``; never in production)."""
+    """Simulate the rows of ``cases``: one batch kernel per wheel/rail profile pair (columns
+    ``wheel_profile``, ``rail_profile``; the default pair where absent), since a kernel holds one
+    pair's contact tables. ``sim_overrides``: simulator constants by :data:`kernels.batch.SIM_SLOTS`
+    name (benchmarks/stage_costs.py switches stages off with ``profile_skip``; never in production)."""
+    cases = with_default_profiles(cases)
+    pairs = list(dict.fromkeys(zip(cases["wheel_profile"].astype(str), cases["rail_profile"].astype(str))))
+    if len(pairs) == 1:
+        return _run_pair(cases, pairs[0], settings, progress, history_case_ids, history_decimation, sim_overrides)
+    parts = []
+    for i, pair in enumerate(pairs):
+        rows = cases[(cases["wheel_profile"] == pair[0]) & (cases["rail_profile"] == pair[1])]
+        share = None if progress is None else (lambda f, s=None, i=i: progress((i + f) / len(pairs), s))
+        parts.append(_run_pair(rows, pair, settings, share, history_case_ids, history_decimation, sim_overrides))
+    order = cases["case_id"].to_numpy(int)
+    table = pd.concat([p.table for p in parts]).set_index("case_id").loc[order].reset_index()
+    return SimulationResult(table=table, histories={k: v for p in parts for k, v in p.histories.items()},
+                            static={pair: p.static for pair, p in zip(pairs, parts)})
+
+
+def _run_pair(cases: pd.DataFrame, profile_pair, settings, progress, history_case_ids, history_decimation,
+              sim_overrides) -> SimulationResult:
+    """The cases of one profile pair in one batch kernel."""
     from kernels import batch
 
     required = ("case_id", "model", "record", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s")
@@ -160,7 +184,7 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
     if not settings.dt_s > 0:
         raise UserInputError("the time step must be positive")
     init_backend(settings.arch, settings.threads)
-    setup = _model_setup(settings)
+    setup = _model_setup(settings, profile_pair)
     params, tables = setup["params"], setup["tables"]
     v = params.vehicle
     records, rec_index = _records(cases, settings.dt_s)
@@ -211,7 +235,7 @@ def leading_wheelset_state(row) -> np.ndarray:
 PATCH_FIELDS = ("pos_y", "pos_z", "semi_axis_lateral", "contact_angle", "normal_force", "zone")
 
 
-def wheelset_contact_states(settings, models, rows) -> dict:
+def wheelset_contact_states(settings, models, rows, profile_pair: tuple[str, str] = DEFAULT_PROFILES) -> dict:
     """The static contact solution of the leading wheelset at recorded instants, as plain arrays.
 
     ``rows[i]`` maps ``ws1_<field>`` pose channels (as :func:`leading_wheelset_state` reads them)
@@ -223,7 +247,7 @@ def wheelset_contact_states(settings, models, rows) -> dict:
     from kernels import contact, contact_numpy
     from kernels.contact_tables import C, zero_states
 
-    tables = _model_setup(settings)["tables"]
+    tables = _model_setup(settings, profile_pair)["tables"]
     states = zero_states(len(models))
     for i, row in enumerate(rows):
         states[i] = leading_wheelset_state(row)

@@ -39,6 +39,7 @@ MANIFEST = "manifest.json"
 CASES = "cases.parquet"
 BATCHES = "batches"
 RECORDS = "records"
+PROFILES = "profiles"
 LOCK = ".lock"
 STORE_KIND = "fragility-results"
 _BATCH_ID_RE = re.compile(r"^batch_(\d+)\.parquet$")
@@ -109,6 +110,10 @@ class ResultsStore:
     def resolve_record(self, spec: str) -> str:
         """What the simulator loads for a ``record_spec``: a shipped name, or an absolute path."""
         return str((self.root / spec).resolve()) if spec.startswith(RECORDS + "/") else spec
+
+    def resolve_profile(self, spec: str) -> str:
+        """A profile spec as the simulator loads it: copied files become absolute paths."""
+        return str((self.root / spec).resolve()) if spec.startswith(PROFILES + "/") else spec
 
     # ---- reading ------------------------------------------------------------------------------
     def exists(self) -> bool:
@@ -195,7 +200,7 @@ class ResultsStore:
         if not self.root.is_dir():
             raise UserInputError(f"--out {self.root}: exists and is not a directory")
         if not self.exists():
-            ours = {CASES, BATCHES, RECORDS, LOCK}
+            ours = {CASES, BATCHES, RECORDS, PROFILES, LOCK}
             foreign = [p.name for p in self.root.iterdir() if p.name not in ours and not _TMP_RE.search(p.name)]
             if foreign:
                 raise UserInputError(f"--out {self.root}: the directory is not empty and is not a results directory "
@@ -257,7 +262,7 @@ class ResultsStore:
 
     def remove_temporaries(self) -> None:
         """Delete ``*.tmp`` files left by killed runs (under the lock, so no writer is active)."""
-        for folder in (self.root, self.batches_dir, self.root / RECORDS):
+        for folder in (self.root, self.batches_dir, self.root / RECORDS, self.root / PROFILES):
             if folder.is_dir():
                 for p in folder.iterdir():
                     if p.is_file() and _TMP_RE.search(p.name):
@@ -267,12 +272,21 @@ class ResultsStore:
         """Remove what a store holds (only its own files), for ``force``."""
         self.manifest_path.unlink(missing_ok=True)  # first: a half-cleared store is not a store
         fsync_dir(self.root)
-        for folder in (self.batches_dir, self.root / RECORDS):
+        for folder in (self.batches_dir, self.root / RECORDS, self.root / PROFILES):
             if folder.is_dir():
                 for p in folder.iterdir():
                     if p.is_file():
                         p.unlink()
         self.cases_path.unlink(missing_ok=True)
+
+    def _copy_profile_files(self, campaign) -> None:
+        """Copy the campaign's profile files into ``profiles/``, so the store is self-contained."""
+        for pair in getattr(campaign, "profiles", ()):
+            for side in (pair.wheel, pair.rail):
+                if side.path is not None:
+                    data = Path(side.path).read_bytes()
+                    (self.root / PROFILES).mkdir(exist_ok=True)
+                    atomic_write(self.root / side.spec, lambda fh: fh.write(data))
 
     def create(self, campaign, cases: pd.DataFrame, records=()) -> dict:
         """Write a fresh store: record copies, the case table, then the manifest (last)."""
@@ -286,6 +300,7 @@ class ResultsStore:
                 path = self.root / rec.spec
                 path.parent.mkdir(parents=True, exist_ok=True)
                 write_at2(rec.record, path)  # atomic and fsynced (fragility.files)
+        self._copy_profile_files(campaign)
         atomic_write_parquet(self.cases_path, cases)
         now = utc_now()
         manifest = {

@@ -17,6 +17,8 @@ def add_arguments(p) -> None:
                    help="irregularity spectrum: chinese_ballastless (TB/T 3352-2014, default), german_low, german_high")
     p.add_argument("--dt-s", type=float, default=1e-4, help="time step, s")
     p.add_argument("--decimation", type=int, default=10, help="keep every n-th step in the time histories")
+    p.add_argument("--wheel-profile", default="lma", help="shipped wheel profile (lma, lmb, lmb10, xp55) or a file")
+    p.add_argument("--rail-profile", default="chn60", help="shipped rail profile (chn60, 60n, 60d) or a file")
     p.add_argument("--arch", choices=("cpu", "cuda"), default="cpu", help="Taichi backend (default cpu)")
     p.add_argument("--out", default="results/simulate", help="directory for timeseries.parquet")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -47,6 +49,11 @@ def run(args) -> int:
 
     if args.spectrum not in SPECTRA:
         raise UserInputError(f"unknown irregularity spectrum {args.spectrum!r} (choose {', '.join(SPECTRA)})")
+    from fragility.profiles.files import load_profile
+
+    wheel_profile, rail_profile = args.wheel_profile, args.rail_profile
+    load_profile(wheel_profile, kind="wheel")  # bad input: one line, before anything runs
+    load_profile(rail_profile, kind="rail")
     record, scale = "none", 0.0
     if args.record is not None and args.pga_g != 0:
         from fragility.records.io import load_record
@@ -58,7 +65,8 @@ def run(args) -> int:
     n = len(models)
     cases = pd.DataFrame({"case_id": range(n), "model": models, "record": [record] * n, "scale_factor": [scale] * n,
                           "irregularity_seed": [args.seed] * n, "speed_kmh": [args.speed_kmh] * n,
-                          "duration_s": [args.duration_s] * n})
+                          "duration_s": [args.duration_s] * n, "wheel_profile": [wheel_profile] * n,
+                          "rail_profile": [rail_profile] * n})
     t0 = time.time()
     settings = SimulationSettings(dt_s=args.dt_s, irregularity_spectrum=args.spectrum, arch=args.arch)
     res = run_cases(cases, settings, history_case_ids=list(range(n)), history_decimation=args.decimation)
@@ -75,7 +83,8 @@ def run(args) -> int:
     for m, (_, row) in zip(models, res.table.iterrows()):
         rows.append({"model": m, **{k: (bool(row[k]) if k in ("derailed", "diverged") else
                                         int(row[k]) if k == "max_contacts" else float(row[k])) for k in keys}})
-    summary = {"cases": rows, "wall_s": round(wall, 3), "timeseries": str(target)}
+    summary = {"cases": rows, "wheel_profile": wheel_profile, "rail_profile": rail_profile, "wall_s": round(wall, 3),
+               "timeseries": str(target)}
     if args.json:
         print_json(summary)
     else:
