@@ -159,8 +159,8 @@ def test_bootstrap_is_paired_across_models():
     results = rs.synthetic_results({1: 0.3, 2: 0.3}, {1: 0.4, 2: 0.4}, model_corr=1.0, n_records=6,
                                    n_irregularity=4, seed=9)
     curves = fit_curves(results, limit_states=["qp"], n_bootstrap=100, random_state=3)
-    b1 = curves.fits[("pga_g", 300.0, "qp", 1)].bootstrap_
-    b2 = curves.fits[("pga_g", 300.0, "qp", 2)].bootstrap_
+    b1 = curves.fits[("pga_g", 300.0, "lma", "chn60", "qp", 1)].bootstrap_
+    b2 = curves.fits[("pga_g", 300.0, "lma", "chn60", "qp", 2)].bootstrap_
     np.testing.assert_array_equal(b1, b2)
     assert np.isfinite(b1).all(axis=1).sum() > 90
 

@@ -15,7 +15,8 @@ import argparse
 #: --method values (``mle`` and ``probit``: the stripe likelihood, as earlier versions named it)
 METHOD_CHOICES = ("auto", "capacity", "msa", "cloud", "msa-firth", "mle", "probit")
 
-HELP = "lognormal fragility curves (median, dispersion, standard errors, bootstrap CIs) per model, limit state and speed"
+HELP = ("lognormal fragility curves (median, dispersion, standard errors, bootstrap CIs) per model, limit state, speed "
+        "and wheel/rail profile pair")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -125,11 +126,19 @@ def run(args) -> int:
             "notes": curveset.notes + notes,
         })
     else:
-        cols = ["model", "limit_state", "speed_kmh", "method", "theta", "beta", "theta_se", "beta_se",
-                "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap", "identifiable"]
+        several_pairs = len(curveset.profile_pairs) > 1
+        if several_pairs:  # the pair in one column, as tables and figures name it
+            from fragility.campaign.schema import profile_pair_label
+
+            table = table.assign(profile_pair=[profile_pair_label(w, r) for w, r in
+                                               zip(table["wheel_profile"], table["rail_profile"])])
+        cols = (["profile_pair"] if several_pairs else []) + [
+            "model", "limit_state", "speed_kmh", "method", "theta", "beta", "theta_se", "beta_se",
+            "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap", "identifiable"]
         print(to_markdown(table[cols]), end="")
         for row in table.to_dict("records"):
-            print(f"Model {row['model']} {row['limit_state']}: {row['method_reason']}")
+            where = f"{row['profile_pair']} " if several_pairs else ""
+            print(f"{where}Model {row['model']} {row['limit_state']}: {row['method_reason']}")
         for note in curveset.notes + notes:
             print(f"note: {note}")
     return 0

@@ -6,9 +6,13 @@ into place at the end (nothing half-written on error):
 * fragility curves per limit state, the models overlaid, bootstrap bands, stripe fractions, each
   curve labelled with its method (:func:`fragility.stats.curves.fit_curves`); limit states that no
   model has an estimate for are a table of the bounds the stripes give instead of an empty panel;
+  where the results hold several wheel/rail profile pairs, one figure per pair, and the tables
+  name the pair;
 * the comparison tables of the models run, pair by pair (:mod:`fragility.stats.compare`, rendered by
   :mod:`fragility.tables`), the paired differences of theta and beta, and the distributions of
   Δab per index;
+* with two or more profile pairs, a "Profile pairs" section: every other pair against the campaign's
+  first, model by model, paired case by case (:func:`fragility.stats.compare.profile_pair_differences`);
 * the maximum indices per model against their limits (seed Table 3 style) and the maximum
   wheel-rail forces per wheelset and side (seed Fig. 18 style);
 * one representative case under every model, re-run with time histories (the store keeps only
@@ -24,6 +28,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -147,11 +152,11 @@ def representative_group(results: pd.DataFrame, case_id: int | None = None) -> p
 # ---------------------------------------------------------------------------------------------
 
 def fragility_panels(curveset, n_grid: int = 200) -> dict:
-    """{(im_name, speed, limit_state): [curve dicts for plot_fragility]} from a fitted CurveSet."""
+    """{(im_name, speed, wheel_profile, rail_profile, limit_state): [curve dicts for plot_fragility]} of a CurveSet."""
+    from fragility.stats.curves import CURVE_KEYS
     from fragility.stats.methods import bound_text
 
-    methods = {(r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method"]
-               for r in curveset.table.to_dict("records")}
+    methods = {tuple(r[k] for k in CURVE_KEYS): r["method"] for r in curveset.table.to_dict("records")}
     panels: dict = {}
     for key, est in curveset.fits.items():
         s = est.stripes_
@@ -160,13 +165,26 @@ def fragility_panels(curveset, n_grid: int = 200) -> dict:
             im_max = max(im_max, min(1.5 * est.theta_, 3.0 * im_max))
         grid = np.linspace(max(im_max, 1e-3) / n_grid, 1.1 * im_max, n_grid)
         lo, hi = est.band(grid)
-        panels.setdefault(key[:3], []).append({
-            "model": key[3], "method": methods.get(key, est.method_), "im": grid, "p": est.predict_proba(grid),
+        panels.setdefault(key[:-1], []).append({
+            "model": key[-1], "method": methods.get(key, est.method_), "im": grid, "p": est.predict_proba(grid),
             "lo": lo, "hi": hi, "stripe_im": s["im"].to_numpy(float),
             "stripe_frac": np.divide(s["k"], s["n"], out=np.full(len(s), np.nan), where=s["n"].to_numpy() > 0),
             "identifiable": bool(est.identifiable_), "bound": None if est.identifiable_ else bound_text(est),
             "theta": est.theta_, "beta": est.beta_, "ci_level": est.ci_level})
     return panels
+
+
+def with_pair_label(table: pd.DataFrame, column: str = "profile_pair") -> pd.DataFrame:
+    """``table`` with a first column naming each row's profile pair ``wheel/rail`` (tables of several pairs)."""
+    from fragility.campaign.schema import profile_pair_label
+
+    labels = [profile_pair_label(w, r) for w, r in zip(table["wheel_profile"], table["rail_profile"])]
+    return table.drop(columns=[column], errors="ignore").assign(**{column: labels})[[column] + list(table.columns)]
+
+
+def pair_slug(wheel: str, rail: str) -> str:
+    """A profile pair in a file name: ``lma-60n`` (characters outside [A-Za-z0-9_-] become ``_``)."""
+    return re.sub(r"[^A-Za-z0-9_-]", "_", f"{wheel}-{rail}")
 
 
 def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
@@ -175,18 +193,23 @@ def delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
     from fragility.stats.compare import paired
 
     models = {int(m) for m in results["model"].unique()}
-    out = {}
-    for col in columns:
-        out[col] = {}
-        for a, b in pairs:
-            if a not in models or b not in models:
-                continue
-            both = paired(results, a, b, [col, "derailed"])
-            ra, rb = both[f"{col}_a"].to_numpy(float), both[f"{col}_b"].to_numpy(float)
-            running = ~(both["derailed_a"].to_numpy(bool) | both["derailed_b"].to_numpy(bool))
-            keep = running & np.isfinite(ra) & np.isfinite(rb) & (rb != 0)
-            out[col][f"Δ{a}{b}"] = (ra[keep] - rb[keep]) / rb[keep]
+    out = {col: {} for col in columns}
+    for a, b in pairs:
+        if a not in models or b not in models:
+            continue
+        both = paired(results, a, b, list(columns) + ["derailed"])
+        for col in columns:
+            out[col][f"Δ{a}{b}"] = relative_samples(both, col)
     return out
+
+
+def relative_samples(both: pd.DataFrame, col: str) -> np.ndarray:
+    """(R_a - R_b)/R_b of ``col`` per paired case of :func:`fragility.stats.compare.join_paired`, leaving out
+    pairs with a derailed case, non-finite values and R_b = 0 (seed §4.2)."""
+    ra, rb = both[f"{col}_a"].to_numpy(float), both[f"{col}_b"].to_numpy(float)
+    running = ~(both["derailed_a"].to_numpy(bool) | both["derailed_b"].to_numpy(bool))
+    keep = running & np.isfinite(ra) & np.isfinite(rb) & (rb != 0)
+    return (ra[keep] - rb[keep]) / rb[keep]
 
 
 def running_cases(results: pd.DataFrame) -> pd.DataFrame:
@@ -197,9 +220,24 @@ def running_cases(results: pd.DataFrame) -> pd.DataFrame:
 
 def maxima_table(results: pd.DataFrame, limits) -> pd.DataFrame:
     """Seed Table 3 style: the largest of each index per model over the running cases beside its limit,
-    and the number of derailed cases per model."""
-    ok = running_cases(results)
+    and the number of derailed cases per model; one block of rows per profile pair (first column
+    ``profile pair``) where the results hold several."""
+    from fragility.campaign.schema import profile_pair_label, with_default_profiles
+    from fragility.stats.curves import profile_pairs
+
+    results = with_default_profiles(results)
+    pairs = profile_pairs(results)
     models = sorted(int(m) for m in results["model"].unique())
+    if len(pairs) == 1:
+        return _maxima_rows(results, limits, models)
+    blocks = [_maxima_rows(results[(results["wheel_profile"] == w) & (results["rail_profile"] == r)], limits, models)
+              .assign(**{"profile pair": profile_pair_label(w, r)}) for w, r in pairs]
+    table = pd.concat(blocks, ignore_index=True)
+    return table[["profile pair"] + [c for c in table.columns if c != "profile pair"]]
+
+
+def _maxima_rows(results: pd.DataFrame, limits, models) -> pd.DataFrame:
+    ok = running_cases(results)
     rows = []
     for col, label, unit, ls in INDICES:
         lim = limits.get(ls)
@@ -240,8 +278,10 @@ def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: 
     specs = record_specs(results_dir, results)
     record = specs.get(str(group["record"].iloc[0]), str(group["record"].iloc[0]))
     load_record(record)  # a store whose records cannot be found: UserInputError, reported as a note
-    cases = group[["case_id", "model", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s"]].assign(
-        record=record)
+    from fragility.campaign.schema import PROFILE_COLUMNS, with_default_profiles
+
+    cases = with_default_profiles(group)[["case_id", "model", "scale_factor", "irregularity_seed", "speed_kmh",
+                                          "duration_s", *PROFILE_COLUMNS]].assign(record=record)
     settings = simulation_settings(manifest)
     n_steps = float(group["duration_s"].max()) / settings.dt_s
     decimation = 10 if n_steps >= 4000 else 1
@@ -250,14 +290,18 @@ def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: 
     return settings, hist
 
 
-def contact_snapshots(settings, histories: dict) -> list[dict]:
+def contact_snapshots(settings, histories: dict, profile_pair=None) -> list[dict]:
     """Contact state of the leading wheelset at each model's instant of peak |Fy| on wheel 1 left.
 
     The recorded pose (wheelset and rails) goes to :func:`fragility.campaign.simulation.wheelset_contact_states`,
     which redoes the static contact solution and places the profiles as the kernels place them;
     this function only chooses the instants and lays the result out for the figure (mm, kN).
+    ``profile_pair`` (wheel, rail) is the pair the case ran on (default: the default pair).
     """
+    from fragility.campaign.config import DEFAULT_PROFILES
     from fragility.campaign.simulation import wheelset_contact_states
+
+    profile_pair = tuple(profile_pair or DEFAULT_PROFILES)
 
     models = sorted(histories)
     instants, rows = [], []
@@ -267,7 +311,7 @@ def contact_snapshots(settings, histories: dict) -> list[dict]:
         instants.append((float(h["t"].iloc[k]), float(h["fy_w1l"].iloc[k])))
         rows.append(h.iloc[k])
     snaps = []
-    for (m, side), state in wheelset_contact_states(settings, models, rows).items():
+    for (m, side), state in wheelset_contact_states(settings, models, rows, profile_pair).items():
         i = models.index(m)
         sigma = 1.0 if side == 0 else -1.0
         patches = [{"y": 1e3 * p["pos_y"], "z": 1e3 * p["pos_z"], "half_width": 1e3 * p["semi_axis_lateral"],
@@ -277,7 +321,8 @@ def contact_snapshots(settings, histories: dict) -> list[dict]:
         snaps.append({"model": m, "side": side, "sigma": sigma, "t": instants[i][0], "fy_kN": instants[i][1] / 1e3,
                       "rail_y": 1e3 * state["rail_y"], "rail_z": 1e3 * state["rail_z"],
                       "wheel_y": 1e3 * state["wheel_y"], "wheel_z": 1e3 * state["wheel_z"],
-                      "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0)})
+                      "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0),
+                      "wheel_profile": profile_pair[0], "rail_profile": profile_pair[1]})
     return snaps
 
 
@@ -321,52 +366,63 @@ class _Writer:
 
 
 def _fragility_section(w: _Writer, curveset, limits) -> None:
+    from fragility.campaign.schema import profile_pair_label
     from fragility.report.plots import new_figure, plot_fragility
+    from fragility.stats.curves import CURVE_KEYS
 
     panels = fragility_panels(curveset)
     speeds = sorted({key[1] for key in panels})
     im_names = sorted({key[0] for key in panels})
-    reasons = {(r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method_reason"]
-               for r in curveset.table.to_dict("records")}
+    several_pairs = len(curveset.profile_pairs) > 1
+    reasons = {tuple(r[k] for k in CURVE_KEYS): r["method_reason"] for r in curveset.table.to_dict("records")}
     unbounded = []
-    for (im_name, speed, ls), curves in panels.items():
+    for (im_name, speed, wheel, rail, ls), curves in panels.items():
         lim = limits[ls]
         what = lim.description or ls
         limit_text = f"{lim.column} > {lim.limit:g} {'' if lim.unit == '-' else lim.unit}".strip() if lim.limit is not None else \
             "any of " + ", ".join(lim.members)
+        pair = profile_pair_label(wheel, rail)
         if not any(c["identifiable"] for c in curves):
-            unbounded.append({"limit_state": ls, "speed_kmh": speed, "limit": limit_text,
+            unbounded.append({"profile_pair": pair, "limit_state": ls, "speed_kmh": speed, "limit": limit_text,
                               "models": ", ".join(str(c["model"]) for c in curves), "what the cases say": curves[0]["bound"]})
             continue
         fig, axes = new_figure("fragility")
+        on_pair = f", {pair}" if several_pairs else ""
         plot_fragility(axes[0, 0], curves, IM_LABELS.get(im_name, f"{im_name} (g)"),
-                       title=f"{ls}: {limit_text}  ({speed:g} km/h)")
-        suffix = (f"_{im_name}" if len(im_names) > 1 else "") + (f"_{speed:g}kmh" if len(speeds) > 1 else "")
+                       title=f"{ls}: {limit_text}  ({speed:g} km/h{on_pair})")
+        suffix = (f"_{pair_slug(wheel, rail)}" if several_pairs else "") + \
+            (f"_{im_name}" if len(im_names) > 1 else "") + (f"_{speed:g}kmh" if len(speeds) > 1 else "")
         by_reason: dict = {}
         for c in curves:
-            by_reason.setdefault(reasons[(im_name, speed, ls, c["model"])], []).append(str(c["model"]))
+            by_reason.setdefault(reasons[(im_name, speed, wheel, rail, ls, c["model"])], []).append(str(c["model"]))
         how = "; ".join(reason if len(by_reason) == 1 else f"Model(s) {', '.join(ms)}: {reason}"
                         for reason, ms in by_reason.items())
         models = ", ".join(str(c["model"]) for c in curves)
         w.figure(fig, f"fragility_{ls}{suffix}", "Fragility curves",
-                 f"Fragility curves of limit state {ls} ({what}; {limit_text}) at {speed:g} km/h, Models {models}: "
+                 f"Fragility curves of limit state {ls} ({what}; {limit_text}) at {speed:g} km/h"
+                 f"{f' on wheel/rail profile pair {pair}' if several_pairs else ''}, Models {models}: "
                  f"lognormal fits with {100 * curves[0]['ci_level']:.0f} % bootstrap bands (resampling records and "
                  f"irregularity samples) and the fraction of cases exceeding at each stripe. Method — {how}."
                  + "".join(f" No estimate for Model {c['model']}: {c['bound']}." for c in curves if not c["identifiable"]))
     for note in curveset.notes:
         w.report.notes.append(f"fragility: {note}")
     if unbounded:
-        w.table(pd.DataFrame(unbounded), "fragility_bounds", "Fragility curves",
+        bounds = pd.DataFrame(unbounded)
+        w.table(bounds if several_pairs else bounds.drop(columns="profile_pair"), "fragility_bounds", "Fragility curves",
                 "Limit states that no case, or every case, exceeds: no curve can be estimated, and the stripes "
                 "bound the median θ instead.")
-    table = curveset.table[["model", "limit_state", "speed_kmh", "im_name", "method", "theta", "beta", "theta_boot_lo",
-                            "theta_boot_hi", "beta_boot_lo", "beta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap",
-                            "identifiable", "reason", "method_reason"]]
+    table = curveset.table[["model", "limit_state", "speed_kmh", "im_name", "wheel_profile", "rail_profile", "method",
+                            "theta", "beta", "theta_boot_lo", "theta_boot_hi", "beta_boot_lo", "beta_boot_hi", "n_cases",
+                            "n_exceed", "max_stripe_gap", "identifiable", "reason", "method_reason"]]
+    hidden = ("im_name", "reason", "method_reason", "identifiable", "wheel_profile", "rail_profile")
+    if several_pairs:
+        table = with_pair_label(table)
     w.table(table, "fragility_table", "Fragility curves",
-            "Fragility parameters per model and limit state: the method, median θ (g), dispersion β, their "
+            "Fragility parameters per model and limit state"
+            f"{' and wheel/rail profile pair' if several_pairs else ''}: the method, median θ (g), dispersion β, their "
             "bootstrap intervals, and the largest gap between the curve and a stripe's observed fraction (the "
             "files add why each method was chosen).",
-            shown=[c for c in table.columns if c not in ("im_name", "reason", "method_reason", "identifiable")])
+            shown=[c for c in table.columns if c not in hidden])
 
 
 def _comparison_section(w: _Writer, results, curveset, limits) -> None:
@@ -376,6 +432,7 @@ def _comparison_section(w: _Writer, results, curveset, limits) -> None:
     if results["model"].nunique() < 2:
         w.report.notes.append("Models comparison skipped: the results hold a single contact model")
         return
+    several_pairs = len(curveset.profile_pairs) > 1
     pairs = default_pairs(results["model"].unique())
     deltas_text = ", ".join(f"Δ{a}{b}" for a, b in pairs)
     columns = [c for c, *_ in INDICES]
@@ -384,24 +441,113 @@ def _comparison_section(w: _Writer, results, curveset, limits) -> None:
     tables = {"relative_differences": rel,
               "disagreement": decision_disagreement(results, pairs, limits=limits),
               "median_differences": medians}
-    overview = rel[rel["index"].isin(columns)][["delta", "index", "n_pairs", "n_derailed_pairs", "median", "q25", "q75",
-                                                "min", "max", "wilcoxon_p"]]
+    shown_pair = ["profile_pair"] if several_pairs else []
+    label = with_pair_label if several_pairs else (lambda df: df)
+    per_pair = " within each wheel/rail profile pair" if several_pairs else ""
+    overview = label(rel[rel["index"].isin(columns)])[shown_pair + ["delta", "index", "n_pairs", "n_derailed_pairs",
+                                                                    "median", "q25", "q75", "min", "max", "wilcoxon_p"]]
     w.table(overview, "comparison", "Models comparison",
-            f"Relative differences Δab = (Ra − Rb)/Rb of the maxima for {deltas_text} (median, quartiles, range, "
-            "paired Wilcoxon p; pairs with a derailed case left out and counted). The files hold every index, the per-stripe decision disagreement (exact McNemar) "
+            f"Relative differences Δab = (Ra − Rb)/Rb of the maxima for {deltas_text}{per_pair} (median, quartiles, "
+            "range, paired Wilcoxon p; pairs with a derailed case left out and counted). The files hold every index, "
+            "the per-stripe decision disagreement (exact McNemar) "
             "and the paired-bootstrap differences of the fragility medians and dispersions.", sections=tables)
-    w.table(medians[["delta", "limit_state", "method_a", "method_b", "theta_a", "theta_b", "diff", "diff_lo", "diff_hi",
-                     "beta_a", "beta_b", "beta_diff", "beta_diff_lo", "beta_diff_hi"]],
+    w.table(label(medians)[shown_pair + ["delta", "limit_state", "method_a", "method_b", "theta_a", "theta_b", "diff",
+                                         "diff_lo", "diff_hi", "beta_a", "beta_b", "beta_diff", "beta_diff_lo",
+                                         "beta_diff_hi"]],
             "fragility_differences", "Models comparison",
-            f"Paired differences of the fragility median θ (g) and dispersion β for {deltas_text}, with "
+            f"Paired differences of the fragility median θ (g) and dispersion β for {deltas_text}{per_pair}, with "
             f"percentile intervals from the same group resamples under both models.")
     deltas = delta_samples(results, pairs, columns)
     fig, axes = new_figure("deltas", 2, 2)
-    for ax, (col, label, unit, _) in zip(axes.ravel(), INDICES):
-        plot_delta_box(ax, deltas[col], f"{label} ({col})")
+    for ax, (col, label_text, unit, _) in zip(axes.ravel(), INDICES):
+        plot_delta_box(ax, deltas[col], f"{label_text} ({col})")
+    pooled = (" Models are paired within each wheel/rail profile pair; the boxes pool every pair (the Profile "
+              "pairs section compares the pairs).") if several_pairs else ""
     w.figure(fig, "model_differences", "Models comparison",
              f"Distributions of the relative differences {deltas_text} (%) of the case maxima per index, over "
-             "paired cases (same record, scale, irregularity sample and speed) in which neither case derailed.")
+             "paired cases (same record, scale, irregularity sample and speed) in which neither case derailed." + pooled)
+
+
+def _profile_pairs_section(w: _Writer, results, curveset) -> None:
+    """Every other profile pair against the campaign's first, model by model (only with two or more pairs)."""
+    from fragility.campaign.schema import profile_pair_label
+    from fragility.report.plots import new_figure, plot_delta_box, plot_pair_medians
+    from fragility.stats.compare import profile_pair_differences
+
+    if len(curveset.profile_pairs) < 2:
+        return
+    sec = "Profile pairs"
+    reference = profile_pair_label(*curveset.profile_pairs[0])
+    tables = profile_pair_differences(results, curveset)
+    rel, med = tables["pair_relative_differences"], tables["pair_median_differences"]
+    columns = [c for c, *_ in INDICES]
+    overview = rel[rel["index"].isin(columns)][["profile_pair", "reference_pair", "model", "index", "n_pairs",
+                                                "n_derailed_pairs", "median", "q25", "q75", "min", "max", "wilcoxon_p"]]
+    w.table(overview, "profile_pairs", sec,
+            f"Relative differences (R_pair − R_ref)/R_ref of the maxima of every profile pair against the reference "
+            f"pair {reference} (the campaign's first), model by model, over cases paired on record, irregularity "
+            "sample, speed and stripe (the same random numbers under every pair); pairs with a derailed case left out "
+            "and counted. The files hold every index and the differences of θ and β.", sections=tables)
+    if len(med):
+        w.table(med[["profile_pair", "reference_pair", "model", "limit_state", "method", "reference_method", "theta_a",
+                     "theta_b", "diff", "diff_lo", "diff_hi", "beta_diff", "beta_diff_lo", "beta_diff_hi"]],
+                "profile_pair_fragility_differences", sec,
+                f"Differences Δθ = θ_pair − θ_ref (g) and Δβ of the fragility curves against {reference} per model and "
+                "limit state (theta_a: the pair, theta_b: the reference), with percentile intervals from the same "
+                "group resamples under both pairs (paired bootstrap).")
+    deltas = pair_delta_samples(results, curveset.profile_pairs, columns)
+    fig, axes = new_figure("deltas", 2, 2)
+    for ax, (col, label_text, unit, _) in zip(axes.ravel(), INDICES):
+        plot_delta_box(ax, deltas[col], f"{label_text} ({col})", xlabel=f"model (and pair) against {reference}")
+    w.figure(fig, "profile_pair_differences", sec,
+             f"Distributions of the relative differences (R_pair − R_ref)/R_ref (%) of the case maxima against "
+             f"{reference}, per model, over paired cases in which neither case derailed.")
+    blocks = pair_median_panels(curveset)
+    level = 100 * float(curveset.table["ci_level"].iloc[0])
+    for (im_name, speed), panels in blocks.items():
+        fig, axes = new_figure("pair_medians", 1, len(panels), sharey=True)
+        for ax, (ls, points) in zip(axes.ravel(), panels.items()):
+            plot_pair_medians(ax, points, f"{ls} ({speed:g} km/h)", IM_LABELS.get(im_name, f"{im_name} (g)"))
+        suffix = "" if len(blocks) == 1 else f"_{im_name}_{speed:g}kmh"
+        w.figure(fig, f"profile_pair_medians{suffix}", sec,
+                 f"Fragility median θ per model and profile pair at {speed:g} km/h with its {level:.0f} % bootstrap "
+                 "interval (the same group resamples under every pair); limit states for which no curve has an "
+                 "estimate are left out.")
+
+
+def pair_delta_samples(results: pd.DataFrame, pairs, columns) -> dict:
+    """{column: {"M1" (or "M1 wheel/rail" with three or more pairs): per-case (R_pair - R_ref)/R_ref}}
+    over cases paired across profile pairs in which neither case derailed (as
+    :func:`fragility.stats.compare.pair_relative_differences`)."""
+    from fragility.campaign.schema import profile_pair_label
+    from fragility.stats.compare import ACROSS_PAIRS_KEYS, cases_of, join_paired
+
+    models = sorted(int(m) for m in results["model"].unique())
+    out = {col: {} for col in columns}
+    for pair in pairs[1:]:
+        for m in models:
+            both = join_paired([(cases_of(results, pair, m), "pair"), (cases_of(results, pairs[0], m), "reference")],
+                               ACROSS_PAIRS_KEYS, list(columns) + ["derailed"], "profile pairs")
+            label = f"M{m}" if len(pairs) == 2 else f"M{m} {profile_pair_label(*pair)}"
+            for col in columns:
+                out[col][label] = relative_samples(both, col)
+    return out
+
+
+def pair_median_panels(curveset) -> dict:
+    """{(im_name, speed): {limit_state: [points for plot_pair_medians]}}: theta and its bootstrap interval
+    per model and profile pair, for limit states where some curve has an estimate."""
+    from fragility.campaign.schema import profile_pair_label
+
+    out: dict = {}
+    for row in curveset.table.to_dict("records"):
+        block = out.setdefault((row["im_name"], row["speed_kmh"]), {})
+        block.setdefault(row["limit_state"], []).append({
+            "pair": profile_pair_label(row["wheel_profile"], row["rail_profile"]), "model": int(row["model"]),
+            "theta": row["theta"], "lo": row["theta_boot_lo"], "hi": row["theta_boot_hi"],
+            "identifiable": bool(row["identifiable"])})
+    return {key: {ls: pts for ls, pts in block.items() if any(p["identifiable"] for p in pts)}
+            for key, block in out.items() if any(p["identifiable"] for pts in block.values() for p in pts)}
 
 
 def _maxima_section(w: _Writer, results, limits) -> None:
@@ -432,7 +578,7 @@ def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
     except UserInputError as exc:
         w.report.notes.append(f"case figures skipped: the case could not be re-run ({exc})")
         return
-    what = (f"record {key['record']} scaled to {key['im_name']} = {key['im']:g} g, irregularity sample "
+    what = (f"profile pair {key['wheel_profile']}/{key['rail_profile']}, record {key['record']} scaled to {key['im_name']} = {key['im']:g} g, irregularity sample "
             f"{key['irregularity_sample']} (seed {key['irregularity_seed']}), {key['speed_kmh']:g} km/h, "
             f"{key['duration_s']:g} s; case ids {', '.join(str(c) for c in group['case_id'])} (Models "
             f"{', '.join(str(m) for m in group['model'])}), re-run with time histories")
@@ -462,7 +608,7 @@ def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
     plot_histories(axes[0, 1], series("lift_w1r", 1e3), "wheel lift (mm)", "wheel 1 right")
     w.figure(fig, "case_lift", sec, f"Wheel lift relative to the rail, leading wheelset: {what}.")
 
-    snaps = contact_snapshots(settings, hist)
+    snaps = contact_snapshots(settings, hist, (str(key["wheel_profile"]), str(key["rail_profile"])))
     models = sorted(hist)
     fig, axes = new_figure("case_snapshot", 2, len(models))
     for snap in snaps:
@@ -587,6 +733,7 @@ def build_report(results_dir, out=None, formats=("png",), case_id: int | None = 
                               random_state=random_state)
         _fragility_section(w, curveset, limits)
         _comparison_section(w, results, curveset, limits)
+        _profile_pairs_section(w, results, curveset)
         _maxima_section(w, results, limits)
         if cases:
             _case_section(w, results_dir, results, manifest, case_id)

@@ -55,6 +55,7 @@ def _metadata(manifest: dict, results_dir, results: pd.DataFrame) -> str:
         ("status", manifest.get("status", "")),
         ("cases", f"{len(results)} ({int(results['derailed'].sum())} derailed, {int(results['diverged'].sum())} diverged)"),
         ("models", ", ".join(str(m) for m in sorted(results["model"].unique()))),
+        ("profile pairs", _profile_pairs_text(results)),
         ("records", ", ".join(sorted(str(r) for r in results["record"].unique()))),
         ("intensity levels", (f"{', '.join(f'{v:g}' for v in sorted(results['im'].unique()))} "
                               f"({', '.join(sorted(results['im_name'].unique()))})")),
@@ -69,6 +70,15 @@ def _metadata(manifest: dict, results_dir, results: pd.DataFrame) -> str:
     ]
     body = "".join(f"<dt>{html.escape(k)}</dt><dd>{html.escape(str(v))}</dd>" for k, v in rows if v not in ("", None))
     return f'<dl class="meta">{body}</dl>'
+
+
+def _profile_pairs_text(results: pd.DataFrame) -> str:
+    """The wheel/rail profile pairs of the results in campaign order, the first marked as the reference."""
+    from fragility.campaign.schema import profile_pair_label
+    from fragility.stats.curves import profile_pairs
+
+    pairs = [profile_pair_label(*p) for p in profile_pairs(results)]
+    return ", ".join(pairs) + (" (reference: the first)" if len(pairs) > 1 else "")
 
 
 def write_index(path: Path, report, results_dir, results: pd.DataFrame) -> Path:

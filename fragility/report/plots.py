@@ -26,6 +26,7 @@ DPI = 100
 FIGURE_SIZES = {
     "fragility": (7.0, 5.0),
     "deltas": (10.0, 6.0),
+    "pair_medians": (12.0, 4.0),
     "wheel_forces": (10.0, 6.0),
     "case_forces": (9.0, 6.0),
     "case_contact": (10.0, 7.0),
@@ -104,8 +105,10 @@ def plot_fragility(ax, curves: list[dict], im_label: str = "PGA (g)", title: str
 # Models 1-4 comparison
 # ---------------------------------------------------------------------------------------------
 
-def plot_delta_box(ax, deltas: dict[str, np.ndarray], title: str, unit_label: str = "relative difference Δ (%)"):
-    """Box plot of relative differences (in %), one box per model pair (``{"Δ12": values, ...}``)."""
+def plot_delta_box(ax, deltas: dict[str, np.ndarray], title: str, unit_label: str = "relative difference Δ (%)",
+                   xlabel: str = "model pair (Δab = (Ra − Rb) / Rb)"):
+    """Box plot of relative differences (in %), one box per label (``{"Δ12": values, ...}``: model pairs, or
+    models of a profile pair against the reference pair)."""
     labels = list(deltas)
     data = [100.0 * np.asarray(v, float)[np.isfinite(v)] for v in deltas.values()]
     drawn = []
@@ -123,10 +126,45 @@ def plot_delta_box(ax, deltas: dict[str, np.ndarray], title: str, unit_label: st
     drawn.append(ax.axhline(0.0, color="0.5", lw=0.8))
     ax.set_xticks(positions, labels)
     ax.set_xlim(0.4, len(labels) + 0.6)
-    ax.set_xlabel("model pair (Δab = (Ra − Rb) / Rb)")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(unit_label)
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3, axis="y")
+    return drawn
+
+
+#: marker of the n-th profile pair in the profile-pair figures (the first is the reference)
+PAIR_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+
+
+def plot_pair_medians(ax, points: list[dict], title: str, im_label: str = "PGA (g)"):
+    """Fragility medians per model (x) and profile pair (marker, side by side), with bootstrap intervals.
+
+    Each entry of ``points``: ``pair`` (label), ``model``, ``theta``, ``lo``/``hi`` (interval or
+    NaN), ``identifiable`` (no marker without an estimate). Colours are the models' colours.
+    """
+    pairs = list(dict.fromkeys(p["pair"] for p in points))
+    models = sorted({int(p["model"]) for p in points})
+    width = 0.6 / max(len(pairs), 1)
+    drawn = []
+    for p in points:
+        if not p["identifiable"]:
+            continue
+        i_pair = pairs.index(p["pair"])
+        x = models.index(int(p["model"])) - 0.3 + width * (i_pair + 0.5)
+        lo, hi = float(p["lo"]), float(p["hi"])
+        err = [[p["theta"] - lo], [hi - p["theta"]]] if np.isfinite(lo) and np.isfinite(hi) else None
+        drawn.append(ax.errorbar([x], [p["theta"]], yerr=err, fmt=PAIR_MARKERS[i_pair % len(PAIR_MARKERS)],
+                                 color=model_color(p["model"]), ms=6, capsize=3))
+    for i_pair, pair in enumerate(pairs):  # legend: one grey marker per pair
+        drawn += ax.plot([], [], PAIR_MARKERS[i_pair % len(PAIR_MARKERS)], color="0.3",
+                         label=pair + (" (reference)" if i_pair == 0 else ""))
+    ax.set_xticks(range(len(models)), [f"Model {m}" for m in models])
+    ax.set_xlim(-0.6, len(models) - 0.4)
+    ax.set_ylabel(f"median θ, {im_label}")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=7)
     return drawn
 
 
@@ -172,12 +210,13 @@ def plot_contact_snapshot(ax, snap: dict, title: str, legend: bool = True):
 
     ``snap``: ``wheel_y``/``wheel_z`` and ``rail_y``/``rail_z`` (mm), ``patches``: list of dicts
     with ``y``, ``z`` (mm), ``half_width`` (mm, lateral semi-axis b), ``angle`` (rad),
-    ``force_kN``; ``model``.
+    ``force_kN``; ``model``; ``wheel_profile``/``rail_profile`` (names for the legend; default LMA/CHN60).
     """
     color = model_color(snap["model"])
     drawn = []
-    drawn += ax.plot(snap["rail_y"], snap["rail_z"], color="0.35", lw=1.5, label="rail (CHN60)")
-    drawn += ax.plot(snap["wheel_y"], snap["wheel_z"], color=color, lw=1.5, label=f"wheel (LMA), Model {snap['model']}")
+    rail, wheel = snap.get("rail_profile", "chn60").upper(), snap.get("wheel_profile", "lma").upper()
+    drawn += ax.plot(snap["rail_y"], snap["rail_z"], color="0.35", lw=1.5, label=f"rail ({rail})")
+    drawn += ax.plot(snap["wheel_y"], snap["wheel_z"], color=color, lw=1.5, label=f"wheel ({wheel}), Model {snap['model']}")
     for i, p in enumerate(snap["patches"]):
         # the patch drawn along the rail surface: its tangent is rotated by the contact angle
         # (tangent of a contact at angle theta: (cos theta, sigma sin theta), sigma = +1 left, -1 right)

@@ -1,8 +1,9 @@
-"""Models 1–4 on the same cases: paired statistics (seed §4.2, docs/design.md §2 and §4).
+"""Models 1–4, and profile pairs, on the same cases: paired statistics (seed §4.2, docs/design.md §2 and §4).
 
-Cases are paired across models by (record, irregularity_sample, speed_kmh, im_name, im): the
-campaign runs every such combination under every model (common random numbers). For a pair of
-models (a, b) this module gives
+Cases are paired across models by (record, irregularity_sample, speed_kmh, im_name, im) within
+one wheel/rail profile pair (:data:`fragility.campaign.schema.PAIR_KEYS`): the campaign runs
+every such combination under every profile pair and model with the same random numbers
+(common random numbers). For a pair of models (a, b) this module gives, per profile pair,
 
 * :func:`relative_differences` — Delta_ab = (R_a - R_b) / R_b of every maximum (seed §4.2:
   Delta12 = (R1 - R2)/R2, Delta23, Delta34), summarised by median, quartiles, min and max, with a
@@ -14,6 +15,13 @@ models (a, b) this module gives
   with percentile intervals from the paired group bootstrap of :func:`fragility.stats.curves.fit_curves`
   (every model sees the same resample of records and irregularity samples).
 
+Across profile pairs, :func:`profile_pair_differences` compares, model by model, every other pair
+with the reference pair (the campaign's first, :func:`fragility.stats.curves.profile_pairs`), paired
+case by case on (record, irregularity_sample, speed_kmh, im_name, im, model): the same relative
+differences of the maxima and the same paired-bootstrap differences of theta and beta (the group
+resamples are shared across pairs; Efron & Tibshirani 1993). Every row says which profile pair
+(``wheel_profile``, ``rail_profile``) it belongs to.
+
 Everything returns tidy DataFrames; :mod:`fragility.tables` renders them.
 """
 
@@ -24,7 +32,10 @@ import pandas as pd
 from scipy import stats
 
 from fragility.errors import UserInputError
-from fragility.campaign.schema import MAXIMA_COLUMNS, PAIR_KEYS
+from fragility.campaign.schema import MAXIMA_COLUMNS, PAIR_KEYS, PROFILE_COLUMNS, profile_pair_label, with_default_profiles
+
+#: columns that pair a case under one profile pair with the same case under another (the model stays)
+ACROSS_PAIRS_KEYS = tuple(k for k in PAIR_KEYS if k not in PROFILE_COLUMNS) + ("model",)
 
 #: the model pairs of seed §4.2: Delta12, Delta23, Delta34 (what :func:`default_pairs` gives for Models 1-4)
 DEFAULT_PAIRS = ((1, 2), (2, 3), (3, 4))
@@ -57,17 +68,29 @@ def _present_pairs(results: pd.DataFrame, pairs) -> list[tuple[int, int]]:
 
 
 def paired(results: pd.DataFrame, model_a: int, model_b: int, columns) -> pd.DataFrame:
-    """Rows of model a joined to the same case under model b (both not diverged).
+    """Rows of model a joined to the same case (same profile pair) under model b (both not diverged).
 
     Columns: the pairing keys, ``<col>_a`` and ``<col>_b`` for each requested column.
     UserInputError when a pairing key appears twice under one model.
     """
-    keys = list(PAIR_KEYS)
+    results = with_default_profiles(results)
+    return join_paired([(results[results["model"] == model_a], f"model {model_a}"),
+                        (results[results["model"] == model_b], f"model {model_b}")], PAIR_KEYS, columns, "models")
+
+
+def join_paired(sides, keys, columns, what: str) -> pd.DataFrame:
+    """Inner join of two sets of cases on ``keys`` (common random numbers), diverged cases left out.
+
+    ``sides`` is ``[(rows_a, name_a), (rows_b, name_b)]``; the result holds ``keys`` and
+    ``<col>_a``, ``<col>_b`` per column. UserInputError when a key appears twice on one side.
+    The one pairing step of both the model and the profile-pair comparison.
+    """
+    keys = list(keys)
     parts = []
-    for model, tag in ((model_a, "a"), (model_b, "b")):
-        rows = results[(results["model"] == model) & ~results["diverged"].astype(bool)]
+    for (rows, name), tag in zip(sides, ("a", "b")):
+        rows = rows[~rows["diverged"].astype(bool)]
         if rows.duplicated(keys).any():
-            raise UserInputError(f"cases of model {model} are not unique per {', '.join(keys)}; cannot pair models")
+            raise UserInputError(f"cases of {name} are not unique per {', '.join(keys)}; cannot pair {what}")
         parts.append(rows[keys + list(columns)].rename(columns={c: f"{c}_{tag}" for c in columns}))
     return parts[0].merge(parts[1], on=keys, how="inner")
 
@@ -81,43 +104,68 @@ def _wilcoxon(diff: np.ndarray) -> tuple[float, float]:
 
 
 def relative_differences(results: pd.DataFrame, pairs=None, columns=MAXIMA_COLUMNS, by=()) -> pd.DataFrame:
-    """Summary of Delta_ab = (R_a - R_b)/R_b per model pair and maximum (overall, per wheel, per wheelset).
+    """Summary of Delta_ab = (R_a - R_b)/R_b per profile pair, model pair and maximum (overall, per wheel, per wheelset).
 
     ``pairs`` defaults to the neighbouring pairs of the models run (:func:`default_pairs`).
     Quartiles are numpy's linear-interpolation percentiles. A pair in which either case derailed
     is left out and counted in ``n_derailed_pairs``: after a derailment the simulated forces and
     lift describe no running train (their exceedance still counts, in :func:`decision_disagreement`).
     Cases with R_b = 0 have no relative difference and are counted in ``n_zero_reference``; the Wilcoxon test uses every pair
-    (R_a - R_b, zeros dropped). ``by`` adds grouping columns (e.g. ``("speed_kmh",)``).
+    (R_a - R_b, zeros dropped). ``by`` adds grouping columns (e.g. ``("speed_kmh",)``). Models are
+    paired within each profile pair (``wheel_profile``, ``rail_profile`` columns), pairs in campaign order.
     """
-    by = list(by)
+    from fragility.stats.curves import profile_pairs
+
+    results = with_default_profiles(results)
     rows = []
     for a, b in _present_pairs(results, pairs):
-        flags = ["derailed"] if "derailed" in results.columns else []
-        both = paired(results, a, b, list(columns) + flags)
-        derailed = (both["derailed_a"].astype(bool) | both["derailed_b"].astype(bool)) if flags else \
-            pd.Series(False, index=both.index)
-        both = both[~derailed]
-        groups = both.groupby(by, sort=True) if by else [((), both)]
-        for key, sub in groups:
-            key = key if isinstance(key, tuple) else (key,)
-            for col in columns:
-                ra = sub[f"{col}_a"].to_numpy(float)
-                rb = sub[f"{col}_b"].to_numpy(float)
-                finite = np.isfinite(ra) & np.isfinite(rb)
-                nonzero = finite & (rb != 0)
-                rel = (ra[nonzero] - rb[nonzero]) / rb[nonzero]  # seed §4.2
-                w_stat, w_p = _wilcoxon(ra[finite] - rb[finite])
-                row = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b, "index": col}
-                row.update(dict(zip(by, key)))
-                q = np.percentile(rel, [0, 25, 50, 75, 100]) if len(rel) else [np.nan] * 5
-                row.update(n_pairs=int(finite.sum()), n_derailed_pairs=int(derailed.sum()),
-                           n_zero_reference=int((finite & (rb == 0)).sum()),
-                           median=q[2], q25=q[1], q75=q[3], min=q[0], max=q[4],
-                           mean=float(rel.mean()) if len(rel) else float("nan"),
-                           wilcoxon_stat=w_stat, wilcoxon_p=w_p)
-                rows.append(row)
+        both = paired(results, a, b, list(columns) + _flag_columns(results))
+        for wheel, rail in profile_pairs(results):
+            head = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b}
+            sub = both[(both["wheel_profile"] == wheel) & (both["rail_profile"] == rail)]
+            rows += summarise_relative(sub, columns, by, head, {"wheel_profile": wheel, "rail_profile": rail})
     return pd.DataFrame(rows)
+
+
+def _flag_columns(results) -> list[str]:
+    return ["derailed"] if "derailed" in results.columns else []
+
+
+def summarise_relative(both: pd.DataFrame, columns, by, head: dict, tail: dict) -> list[dict]:
+    """Rows of relative differences (R_a - R_b)/R_b (seed §4.2) of one paired table, per ``by`` group and column.
+
+    ``both`` comes from :func:`join_paired` (``<col>_a``/``<col>_b``, optional ``derailed_a``/``_b``);
+    each row starts with ``head``, then ``index``, the ``by`` values and ``tail``. Shared by
+    :func:`relative_differences` (models) and :func:`profile_pair_differences` (profile pairs).
+    """
+    by = list(by)
+    if "derailed_a" in both.columns:
+        derailed = both["derailed_a"].astype(bool) | both["derailed_b"].astype(bool)
+    else:
+        derailed = pd.Series(False, index=both.index)
+    running = both[~derailed]
+    rows = []
+    groups = running.groupby(by, sort=True) if by else [((), running)]
+    for key, sub in groups:
+        key = key if isinstance(key, tuple) else (key,)
+        for col in columns:
+            ra = sub[f"{col}_a"].to_numpy(float)
+            rb = sub[f"{col}_b"].to_numpy(float)
+            finite = np.isfinite(ra) & np.isfinite(rb)
+            nonzero = finite & (rb != 0)
+            rel = (ra[nonzero] - rb[nonzero]) / rb[nonzero]  # seed §4.2
+            w_stat, w_p = _wilcoxon(ra[finite] - rb[finite])
+            row = dict(head, index=col)
+            row.update(dict(zip(by, key)))
+            row.update(tail)
+            q = np.percentile(rel, [0, 25, 50, 75, 100]) if len(rel) else [np.nan] * 5
+            row.update(n_pairs=int(finite.sum()), n_derailed_pairs=int(derailed.sum()),
+                       n_zero_reference=int((finite & (rb == 0)).sum()),
+                       median=q[2], q25=q[1], q75=q[3], min=q[0], max=q[4],
+                       mean=float(rel.mean()) if len(rel) else float("nan"),
+                       wilcoxon_stat=w_stat, wilcoxon_p=w_p)
+            rows.append(row)
+    return rows
 
 
 def mcnemar_exact(n_a_only: int, n_b_only: int) -> float:
@@ -135,7 +183,9 @@ def decision_disagreement(results: pd.DataFrame, pairs=None, limit_states=None, 
     ``n_a_only``: paired cases model a calls unsafe and model b safe; ``n_b_only`` the reverse;
     shares are of ``n_pairs``; ``mcnemar_p`` is the exact test of :func:`mcnemar_exact`.
     Exceedance follows :func:`fragility.stats.limit_states.evaluate` (diverged cases drop their pair).
+    Models are paired within each profile pair (``wheel_profile``, ``rail_profile`` columns).
     """
+    from fragility.stats.curves import profile_pairs
     from fragility.stats.limit_states import evaluate
 
     exc = evaluate(results, limits, extra_limits)
@@ -145,18 +195,20 @@ def decision_disagreement(results: pd.DataFrame, pairs=None, limit_states=None, 
     rows = []
     for a, b in _present_pairs(results, pairs):
         both = paired(table, a, b, names)
-        for key, sub in both.groupby(stripe, sort=True):
-            for ls in names:
-                ua = sub[f"{ls}_a"].to_numpy(bool)
-                ub = sub[f"{ls}_b"].to_numpy(bool)
-                n = len(sub)
-                n_a, n_b = int((ua & ~ub).sum()), int((~ua & ub).sum())
-                row = {"pair": f"{a}-{b}", "model_a": a, "model_b": b, "limit_state": ls}
-                row.update(dict(zip(stripe, key)))
-                row.update(n_pairs=n, n_a_unsafe=int(ua.sum()), n_b_unsafe=int(ub.sum()),
-                           n_a_only=n_a, n_b_only=n_b, share_a_only=n_a / n, share_b_only=n_b / n,
-                           mcnemar_p=mcnemar_exact(n_a, n_b))
-                rows.append(row)
+        for wheel, rail in profile_pairs(results):
+            in_pair = both[(both["wheel_profile"] == wheel) & (both["rail_profile"] == rail)]
+            for key, sub in in_pair.groupby(stripe, sort=True):
+                for ls in names:
+                    ua = sub[f"{ls}_a"].to_numpy(bool)
+                    ub = sub[f"{ls}_b"].to_numpy(bool)
+                    n = len(sub)
+                    n_a, n_b = int((ua & ~ub).sum()), int((~ua & ub).sum())
+                    row = {"pair": f"{a}-{b}", "model_a": a, "model_b": b, "limit_state": ls}
+                    row.update(dict(zip(stripe, key)))
+                    row.update(wheel_profile=wheel, rail_profile=rail, n_pairs=n, n_a_unsafe=int(ua.sum()),
+                               n_b_unsafe=int(ub.sum()), n_a_only=n_a, n_b_only=n_b, share_a_only=n_a / n,
+                               share_b_only=n_b / n, mcnemar_p=mcnemar_exact(n_a, n_b))
+                    rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -167,33 +219,49 @@ def median_differences(curveset, pairs=None, ci_level=None) -> pd.DataFrame:
     model a and of model b come from the same group resample, so the intervals reflect the
     paired design. Only replicates where both fits exist are used (``n_bootstrap_ok``).
     ``method_a``/``method_b`` name what drew each curve (equal under ``auto`` unless its note
-    says otherwise). ``pairs`` defaults to the neighbouring pairs of the models fitted.
+    says otherwise). ``pairs`` defaults to the neighbouring pairs of the models fitted. Models
+    are compared within each profile pair (``wheel_profile``, ``rail_profile``).
     """
     rows = []
     fits = curveset.fits
-    models = sorted({key[3] for key in fits})
+    models = sorted({key[-1] for key in fits})
     pairs = default_pairs(models) if pairs is None else pairs
-    methods = {} if curveset.table is None or not len(curveset.table) else {
-        (r["im_name"], r["speed_kmh"], r["limit_state"], r["model"]): r["method"]
-        for r in curveset.table[["im_name", "speed_kmh", "limit_state", "model", "method"]].to_dict("records")}
+    methods = _curve_methods(curveset)
     for a, b in pairs:
         if a not in models or b not in models:
             continue
-        for im_name, speed, ls in dict.fromkeys(key[:3] for key in fits):
-            fa, fb = fits.get((im_name, speed, ls, a)), fits.get((im_name, speed, ls, b))
+        for curve in dict.fromkeys(key[:-1] for key in fits):  # (im_name, speed, wheel, rail, limit_state)
+            fa, fb = fits.get(curve + (a,)), fits.get(curve + (b,))
             if fa is None or fb is None:
                 continue
+            im_name, speed, wheel, rail, ls = curve
             row = {"pair": f"{a}-{b}", "delta": f"Delta{a}{b}", "model_a": a, "model_b": b, "limit_state": ls,
-                   "im_name": im_name, "speed_kmh": speed,
-                   "method_a": methods.get((im_name, speed, ls, a), fa.method_),
-                   "method_b": methods.get((im_name, speed, ls, b), fb.method_),
-                   "theta_a": fa.theta_, "theta_b": fb.theta_, "beta_a": fa.beta_, "beta_b": fb.beta_,
-                   "ci_level": fa.ci_level if ci_level is None else ci_level}
-            row.update(_paired_differences(fa, fb, row["ci_level"]))
-            reasons = [f"model {m}: {f.reason_}" for m, f in ((a, fa), (b, fb)) if not f.identifiable_]
-            row.update(identifiable=fa.identifiable_ and fb.identifiable_, reason="; ".join(reasons) or None)
+                   "im_name": im_name, "speed_kmh": speed, "wheel_profile": wheel, "rail_profile": rail,
+                   "method_a": methods.get(curve + (a,), fa.method_),
+                   "method_b": methods.get(curve + (b,), fb.method_)}
+            row.update(_fit_difference_row(fa, fb, ci_level, (f"model {a}", f"model {b}")))
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _curve_methods(curveset) -> dict:
+    """{CURVE_KEYS: method that drew the curve} of a CurveSet's table."""
+    from fragility.stats.curves import CURVE_KEYS
+
+    if curveset.table is None or not len(curveset.table):
+        return {}
+    return {tuple(r[k] for k in CURVE_KEYS): r["method"]
+            for r in curveset.table[list(CURVE_KEYS) + ["method"]].to_dict("records")}
+
+
+def _fit_difference_row(fa, fb, ci_level, names) -> dict:
+    """theta, beta of both fits, their paired differences and whether both are identifiable (``names`` of a, b in ``reason``)."""
+    row = {"theta_a": fa.theta_, "theta_b": fb.theta_, "beta_a": fa.beta_, "beta_b": fb.beta_,
+           "ci_level": fa.ci_level if ci_level is None else ci_level}
+    row.update(_paired_differences(fa, fb, row["ci_level"]))
+    reasons = [f"{name}: {f.reason_}" for name, f in zip(names, (fa, fb)) if not f.identifiable_]
+    row.update(identifiable=fa.identifiable_ and fb.identifiable_, reason="; ".join(reasons) or None)
+    return row
 
 
 def _paired_differences(fa, fb, level: float) -> dict:
@@ -234,3 +302,80 @@ def compare_models(results: pd.DataFrame, pairs=None, limit_states=None, n_boots
         "disagreement": decision_disagreement(results, pairs, limit_states, limits, extra_limits),
         "median_differences": median_differences(curves, pairs),
     }
+
+
+# ---------------------------------------------------------------------------------------------
+# profile pairs: every other pair against the reference pair, model by model
+# ---------------------------------------------------------------------------------------------
+
+def _pair_head(pair, reference, model) -> dict:
+    return {"profile_pair": profile_pair_label(*pair), "reference_pair": profile_pair_label(*reference), "model": model,
+            "wheel_profile": pair[0], "rail_profile": pair[1],
+            "reference_wheel_profile": reference[0], "reference_rail_profile": reference[1]}
+
+
+def pair_relative_differences(results: pd.DataFrame, columns=MAXIMA_COLUMNS, by=()) -> pd.DataFrame:
+    """Relative differences (R_pair - R_ref)/R_ref of the maxima, per model, of every pair against the reference.
+
+    The reference is the campaign's first pair (:func:`fragility.stats.curves.profile_pairs`);
+    cases are paired on :data:`ACROSS_PAIRS_KEYS` (the same record, irregularity sample, speed,
+    stripe and model: common random numbers, docs/design.md §4) and summarised as the model
+    comparison summarises them (:func:`summarise_relative`: derailed pairs left out and counted,
+    paired Wilcoxon test). Empty when the results hold a single pair.
+    """
+    from fragility.stats.curves import profile_pairs
+
+    results = with_default_profiles(results)
+    pairs = profile_pairs(results)
+    rows = []
+    for pair in pairs[1:]:
+        for model in sorted(int(m) for m in results["model"].unique()):
+            sides = [(cases_of(results, pair, model), f"{profile_pair_label(*pair)} model {model}"),
+                     (cases_of(results, pairs[0], model), f"{profile_pair_label(*pairs[0])} model {model}")]
+            both = join_paired(sides, ACROSS_PAIRS_KEYS, list(columns) + _flag_columns(results), "profile pairs")
+            if len(both):
+                rows += summarise_relative(both, columns, by, _pair_head(pair, pairs[0], model), {})
+    return pd.DataFrame(rows)
+
+
+def cases_of(results: pd.DataFrame, pair, model) -> pd.DataFrame:
+    """The cases of one (wheel_profile, rail_profile) pair under one model."""
+    return results[(results["wheel_profile"] == pair[0]) & (results["rail_profile"] == pair[1])
+                   & (results["model"] == model)]
+
+
+def pair_median_differences(curveset, ci_level=None) -> pd.DataFrame:
+    """theta_pair - theta_ref, its relative value and beta_pair - beta_ref per model, limit state, IM and speed.
+
+    Replicate r of both curves comes from the same group resample (:func:`fragility.stats.curves.fit_curves`
+    shares them across pairs), so the percentile intervals carry the paired design (Efron &
+    Tibshirani 1993). ``method`` / ``reference_method`` name what drew each curve (``auto``
+    chooses per pair, so they may differ). Empty when the curves hold a single pair.
+    """
+    fits = curveset.fits
+    pairs = [tuple(p) for p in curveset.profile_pairs]
+    methods = _curve_methods(curveset)
+    rows = []
+    for pair in pairs[1:]:
+        for key, est in fits.items():
+            if key[2:4] != tuple(pairs[0]):
+                continue
+            im_name, speed, _, _, ls, model = key
+            other = key[:2] + tuple(pair) + key[4:]
+            if other not in fits:
+                continue
+            row = dict(_pair_head(pair, pairs[0], model), limit_state=ls, im_name=im_name, speed_kmh=speed,
+                       method=methods.get(other, fits[other].method_), reference_method=methods.get(key, est.method_))
+            row.update(_fit_difference_row(fits[other], est, ci_level, (profile_pair_label(*pair), "reference")))
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def profile_pair_differences(results: pd.DataFrame, curveset, by=()) -> dict[str, pd.DataFrame]:
+    """The cross-pair tables: ``pair_relative_differences`` (maxima) and ``pair_median_differences`` (theta, beta).
+
+    In both, ``_a`` is the pair named in ``profile_pair`` and ``_b`` the reference pair.
+    Empty tables when the results hold a single profile pair.
+    """
+    return {"pair_relative_differences": pair_relative_differences(results, by=by),
+            "pair_median_differences": pair_median_differences(curveset)}

@@ -372,25 +372,47 @@ class LognormalFragility(FitBase):
 
 
 # ---------------------------------------------------------------------------------------------
-# curves per model x limit state x speed from a results table
+# curves per profile pair x model x limit state x speed from a results table
 # ---------------------------------------------------------------------------------------------
 
-CURVE_KEYS = ("im_name", "speed_kmh", "limit_state", "model")
+#: what identifies one curve: the keys of ``CurveSet.fits`` and the key columns of its table, in this order
+CURVE_KEYS = ("im_name", "speed_kmh", "wheel_profile", "rail_profile", "limit_state", "model")
+
+
+def profile_pairs(results: pd.DataFrame) -> list[tuple[str, str]]:
+    """The (wheel_profile, rail_profile) pairs of a results table in campaign order.
+
+    Campaign order is the order of each pair's lowest ``case_id`` (the campaign numbers its
+    first pair first), so the first pair is the reference of the cross-pair comparison
+    (:func:`fragility.stats.compare.profile_pair_differences`). A table without the profile
+    columns ran the default pair (:func:`fragility.campaign.schema.with_default_profiles`).
+    """
+    from fragility.campaign.schema import PROFILE_COLUMNS, with_default_profiles
+
+    table = with_default_profiles(results)
+    cols = list(PROFILE_COLUMNS)
+    if "case_id" in table.columns and len(table):
+        first = table.groupby(cols, sort=False)["case_id"].min().sort_values(kind="stable")
+        return [(str(w), str(r)) for w, r in first.index]
+    return [(str(w), str(r)) for w, r in table[cols].drop_duplicates().itertuples(index=False)]
 
 
 @dataclass
 class CurveSet:
     """Fitted curves of a results table: ``table`` (one tidy row per curve) and the estimators.
 
-    ``fits`` maps (im_name, speed_kmh, limit_state, model) to the fitted estimator; the
-    bootstrap replicates of curves with equal (im_name, speed_kmh) come from the same group
-    resamples, row for row (paired across models and limit states).
+    ``fits`` maps :data:`CURVE_KEYS` (im_name, speed_kmh, wheel_profile, rail_profile,
+    limit_state, model) to the fitted estimator; the bootstrap replicates of curves with equal
+    (im_name, speed_kmh) come from the same group resamples, row for row (paired across models,
+    profile pairs and limit states; Efron & Tibshirani 1993 ch. 6, docs/design.md §4).
     """
 
     table: pd.DataFrame
     fits: dict = field(default_factory=dict)
     exceedance: object = None
     notes: list = field(default_factory=list)
+    #: the (wheel_profile, rail_profile) pairs fitted, in campaign order (the first is the reference)
+    profile_pairs: list = field(default_factory=list)
 
     def records(self) -> list[dict]:
         """The curves as JSON-ready dicts (the ``curves`` list of ``fragility curves --json``)."""
@@ -403,6 +425,7 @@ def curve_record(row: dict, with_keys: bool = True) -> dict:
     if with_keys:
         out.update(model=int(row["model"]), limit_state=row["limit_state"], speed_kmh=float(row["speed_kmh"]),
                    im_name=row["im_name"])
+        out.update({key: row[key] for key in ("wheel_profile", "rail_profile") if key in row})
     elif "limit_state" in row:
         out["limit_state"] = row["limit_state"]
     out.update(
@@ -448,19 +471,24 @@ def _group_labels(table: pd.DataFrame) -> np.ndarray:
 
 def fit_curves(results: pd.DataFrame, limits=None, extra_limits=(), limit_states=None, method="auto",
                n_bootstrap=200, ci_level=0.90, random_state=0) -> CurveSet:
-    """Fit one curve per (im_name, speed, limit state, model) of a results table.
+    """Fit one curve per (im_name, speed, profile pair, limit state, model) of a results table.
 
     ``method`` is one of :data:`fragility.stats.methods.METHODS` (``auto``: the first method
-    the design supports for every model; a named method falls back, flagged, where it cannot
-    fit). Exceedance follows :func:`fragility.stats.limit_states.evaluate` (derailed exceed, diverged
-    are excluded and counted in ``n_excluded``). Bootstrap groups are (record,
-    irregularity_sample); within one (im_name, speed) every model, limit state and method uses
-    the same group resamples. Every row names its ``method`` and ``method_reason``; ``notes``
-    holds what a reader must know about the choice (e.g. models fitted by different methods).
+    the design supports for every model of a profile pair; a named method falls back, flagged,
+    where it cannot fit). Exceedance follows :func:`fragility.stats.limit_states.evaluate`
+    (derailed exceed, diverged are excluded and counted in ``n_excluded``). Bootstrap groups are
+    (record, irregularity_sample), the same under every pair and model; within one (im_name,
+    speed) every profile pair, model, limit state and method uses the same group resamples, so
+    differences between models and between pairs are paired (common random numbers, Efron &
+    Tibshirani 1993; docs/design.md §4). Every row names its ``method`` and ``method_reason``;
+    ``notes`` holds what a reader must know about the choice (e.g. models fitted by different
+    methods). Pairs come in campaign order (:func:`profile_pairs`).
     """
+    from fragility.campaign.schema import with_default_profiles
     from fragility.stats.limit_states import evaluate
-    from fragility.stats.methods import METHODS, CurveData, fit_limit_state
+    from fragility.stats.methods import METHODS
 
+    results = with_default_profiles(results)
     if method not in METHODS and method not in ("mle", "probit"):
         raise UserInputError(f"unknown fragility method {method!r}; choose one of {', '.join(METHODS)}")
     method = "msa" if method == "mle" else method
@@ -469,37 +497,70 @@ def fit_curves(results: pd.DataFrame, limits=None, extra_limits=(), limit_states
     unknown = [ls for ls in names if ls not in exc.limits]
     if unknown:
         raise UserInputError(f"unknown limit state(s) {unknown}; known: {exc.limit_state_names}")
-    table, ratios = exc.table, exc.ratios
-    models = sorted(int(m) for m in results["model"].unique())
+    pairs = profile_pairs(results)
     blocks = sorted({(str(a), float(b)) for a, b in zip(results["im_name"], results["speed_kmh"])})
     seeds = np.random.default_rng(random_state).integers(0, 2**31 - 1, size=max(len(blocks), 1))
     rows, fits, notes = [], {}, []
     for (im_name, speed), seed in zip(blocks, seeds):
-        in_block = (results["im_name"] == im_name) & (results["speed_kmh"] == speed)
-        levels = pd.unique(_group_labels(results.loc[in_block]))
-        sel = (table["im_name"] == im_name) & (table["speed_kmh"] == speed)
+        in_block = ((results["im_name"] == im_name) & (results["speed_kmh"] == speed)).to_numpy()
         options = {"n_bootstrap": n_bootstrap, "ci_level": ci_level, "random_state": int(seed)}
-        for ls in names:
-            data = {}
-            for model in models:
-                pick = (sel & (table["model"] == model)).to_numpy()
-                rows_m = table[pick]
-                data[model] = CurveData(im=rows_m["im"].to_numpy(float), exceeded=rows_m[ls].to_numpy(bool),
-                                        ratio=ratios[ls].to_numpy(float)[pick], collapsed=rows_m["derailed"].to_numpy(bool),
-                                        groups=_group_labels(rows_m))
-            ls_fits, chosen, note = fit_limit_state(data, method, options, group_levels=levels)
-            if note:
-                notes.append(f"{ls} at {speed:g} km/h: {note}")
-            for model in models:
-                est = ls_fits[model]
-                fits[(im_name, speed, ls, model)] = est
-                row = {"model": model, "limit_state": ls, "speed_kmh": speed, "im_name": im_name}
-                row.update(est.summary())
-                row["method"], row["method_reason"] = chosen[model]
-                row["n_excluded"] = int(((results["model"] == model) & in_block).sum()) - est.n_cases_
-                lim = exc.limits[ls]
-                row["limit"] = lim.limit if lim.limit is not None else float("nan")
-                row["limit_column"] = lim.column if lim.column else "+".join(lim.members)
-                row["limit_source"] = lim.source
-                rows.append(row)
-    return CurveSet(table=pd.DataFrame(rows), fits=fits, exceedance=exc, notes=notes)
+        # one ordered group list for the whole block: every pair and model resamples alike
+        levels = pd.unique(_group_labels(results.loc[in_block]))
+        for pair in pairs:
+            block = _CurveBlock(results, exc, (im_name, speed) + pair, in_block, len(pairs) > 1)
+            if not len(block.case_models):
+                continue  # this pair ran no case of the block
+            for ls in names:
+                block_rows, block_fits, note = block.fit(ls, method, options, levels)
+                rows += block_rows
+                fits.update(block_fits)
+                if note:
+                    notes.append(note)
+    return CurveSet(table=pd.DataFrame(rows), fits=fits, exceedance=exc, notes=notes, profile_pairs=pairs)
+
+
+class _CurveBlock:
+    """The cases of one (im_name, speed, wheel_profile, rail_profile) block, fitted limit state by limit state."""
+
+    def __init__(self, results, exc, key, in_block, several_pairs: bool):
+        self.exc, self.key, self.several_pairs = exc, key, several_pairs
+        im_name, speed, wheel, rail = key
+        in_pair = ((results["wheel_profile"] == wheel) & (results["rail_profile"] == rail)).to_numpy()
+        self.models = sorted(int(m) for m in results.loc[in_pair, "model"].unique())
+        self.case_models = results["model"].to_numpy()[in_block & in_pair]  # every case of the block, diverged too
+        table = exc.table
+        self.sel = ((table["im_name"] == im_name) & (table["speed_kmh"] == speed) & (table["wheel_profile"] == wheel)
+                    & (table["rail_profile"] == rail))
+
+    def fit(self, ls, method, options, levels):
+        """(rows of the fragility table, {CURVE_KEYS: estimator}, note) of limit state ``ls``."""
+        from fragility.campaign.schema import profile_pair_label
+        from fragility.stats.methods import CurveData, fit_limit_state
+
+        table, ratios = self.exc.table, self.exc.ratios
+        im_name, speed, wheel, rail = self.key
+        data = {}
+        for model in self.models:
+            pick = (self.sel & (table["model"] == model)).to_numpy()
+            rows_m = table[pick]
+            data[model] = CurveData(im=rows_m["im"].to_numpy(float), exceeded=rows_m[ls].to_numpy(bool),
+                                    ratio=ratios[ls].to_numpy(float)[pick], collapsed=rows_m["derailed"].to_numpy(bool),
+                                    groups=_group_labels(rows_m))
+        ls_fits, chosen, note = fit_limit_state(data, method, options, group_levels=levels)
+        where = f" for {profile_pair_label(wheel, rail)}" if self.several_pairs else ""
+        note = f"{ls} at {speed:g} km/h{where}: {note}" if note else ""
+        rows, fits = [], {}
+        lim = self.exc.limits[ls]
+        for model in self.models:
+            est = ls_fits[model]
+            fits[(im_name, speed, wheel, rail, ls, model)] = est
+            row = {"model": model, "limit_state": ls, "speed_kmh": speed, "im_name": im_name,
+                   "wheel_profile": wheel, "rail_profile": rail}
+            row.update(est.summary())
+            row["method"], row["method_reason"] = chosen[model]
+            row["n_excluded"] = int((self.case_models == model).sum()) - est.n_cases_
+            row["limit"] = lim.limit if lim.limit is not None else float("nan")
+            row["limit_column"] = lim.column if lim.column else "+".join(lim.members)
+            row["limit_source"] = lim.source
+            rows.append(row)
+        return rows, fits, note

@@ -2,13 +2,14 @@
 
 Formats (written with the standard library only; neither pelicun nor OpenQuake is needed):
 
-* fragility table — one row per (model, limit state, speed, IM): theta, beta, standard errors,
+* fragility table — one row per (model, limit state, speed, IM, wheel/rail profile pair): theta, beta, standard errors,
   Wald and bootstrap intervals, cases and exceedances per stripe, fit diagnostics;
 * pelicun damage-model CSV (pelicun 3 ``fragility.csv`` layout): columns ``ID``, ``Incomplete``,
   ``Demand-Type``, ``Demand-Unit``, ``Demand-Offset``, ``Demand-Directional``, ``LS1-Family``,
   ``LS1-Theta_0`` (median, in the demand unit), ``LS1-Theta_1`` (lognormal dispersion beta).
   Our limit states are different indices, not sequential damage states, so each curve is its
-  own component with one limit state. A curve without a fit is kept with ``Incomplete`` = 1;
+  own component with one limit state. A curve without a fit is kept with ``Incomplete`` = 1.
+  Where the curves hold several profile pairs, the ID names the pair too (``CRH2.lma-60n.M1.qp.v300``);
 * OpenQuake NRML 0.5 ``fragilityModel`` with continuous ``logncdf`` functions, one file per
   limit state and IM. OpenQuake takes the mean and standard deviation of the IML itself (not of
   ln IML; OpenQuake engine manual, "Fragility Models"), so theta and beta are converted with
@@ -35,7 +36,7 @@ NRML_NS = "http://openquake.org/xmlns/nrml/0.5"
 
 #: columns of the fragility table, in order
 TABLE_COLUMNS = (
-    "model", "limit_state", "speed_kmh", "im_name", "identifiable", "reason",
+    "model", "limit_state", "speed_kmh", "im_name", "wheel_profile", "rail_profile", "identifiable", "reason",
     "theta", "beta", "theta_se", "beta_se", "cov_lntheta_beta", "ci_level",
     "theta_wald_lo", "theta_wald_hi", "beta_wald_lo", "beta_wald_hi",
     "theta_boot_lo", "theta_boot_hi", "beta_boot_lo", "beta_boot_hi", "n_bootstrap", "n_bootstrap_ok",
@@ -56,8 +57,13 @@ def fragility_table(curves: pd.DataFrame) -> pd.DataFrame:
     return curves[[c for c in TABLE_COLUMNS if c in curves.columns]].reset_index(drop=True)
 
 
-def _curve_id(row, sep: str) -> str:
-    parts = []
+def _several_pairs(curves: pd.DataFrame) -> bool:
+    cols = ["wheel_profile", "rail_profile"]
+    return all(c in curves.columns for c in cols) and len(curves[cols].drop_duplicates()) > 1
+
+
+def _curve_id(row, sep: str, with_pair: bool = False) -> str:
+    parts = [f"{row['wheel_profile']}-{row['rail_profile']}"] if with_pair else []
     if "model" in row and row["model"] == row["model"]:
         parts.append(f"M{int(row['model'])}")
     if "limit_state" in row:
@@ -70,11 +76,12 @@ def _curve_id(row, sep: str) -> str:
 def pelicun_table(curves: pd.DataFrame) -> pd.DataFrame:
     """The curves in pelicun's damage-model CSV layout (one component per curve)."""
     rows = []
+    with_pair = _several_pairs(curves)
     for row in curves.to_dict("records"):
         ok = bool(row["identifiable"])
         im_name = row.get("im_name", "pga_g")
         rows.append({
-            "ID": _curve_id(row, "."),
+            "ID": _curve_id(row, ".", with_pair),
             "Incomplete": 0 if ok else 1,
             "Demand-Type": PELICUN_DEMAND_TYPE.get(im_name, im_name),
             "Demand-Unit": "g",
@@ -115,12 +122,13 @@ def nrml_fragility_model(curves: pd.DataFrame, limit_state: str, im_name: str = 
     ET.SubElement(model, f"{{{NRML_NS}}}description").text = (
         f"CRH2 running-safety fragility, limit state {limit_state}, lognormal fit (fragility workbench)")
     ET.SubElement(model, f"{{{NRML_NS}}}limitStates").text = limit_state
-    left_out = [_curve_id(r, "_") + f" ({r['reason']})" for r in sel[~sel["identifiable"].astype(bool)].to_dict("records")]
+    with_pair = _several_pairs(curves)
+    left_out = [_curve_id(r, "_", with_pair) + f" ({r['reason']})" for r in sel[~sel["identifiable"].astype(bool)].to_dict("records")]
     if left_out:
         model.append(ET.Comment(" not identifiable, left out: " + "; ".join(left_out).replace("--", "- -") + " "))
     for row in fitted.to_dict("records"):
         mean, std = lognormal_mean_std(row["theta"], row["beta"])
-        func = ET.SubElement(model, f"{{{NRML_NS}}}fragilityFunction", id=_curve_id(row, "_"),
+        func = ET.SubElement(model, f"{{{NRML_NS}}}fragilityFunction", id=_curve_id(row, "_", with_pair),
                              format="continuous", shape="logncdf")
         ET.SubElement(func, f"{{{NRML_NS}}}imls", imt=imt, minIML=f"{row['im_min']:.6g}", maxIML=f"{row['im_max']:.6g}")
         ET.SubElement(func, f"{{{NRML_NS}}}params", ls=limit_state, mean=f"{float(mean):.8g}", stddev=f"{float(std):.8g}")

@@ -19,10 +19,11 @@ import numpy as np
 import pandas as pd
 
 from fragility.errors import UserInputError
-from fragility.campaign.schema import COLUMN_NAMES
+from fragility.campaign.schema import COLUMN_NAMES, with_default_profiles
 
 #: key columns copied from the results into the exceedance table
-KEY_COLUMNS = ("case_id", "model", "record", "irregularity_sample", "speed_kmh", "im_name", "im", "derailed")
+KEY_COLUMNS = ("case_id", "model", "record", "irregularity_sample", "speed_kmh", "im_name", "im",
+               "wheel_profile", "rail_profile", "derailed")
 
 
 @dataclass(frozen=True)
@@ -157,6 +158,7 @@ def evaluate(results: pd.DataFrame, limits: dict[str, LimitState] | None = None,
     ``limits`` is replaced). A derailed case exceeds every limit state; a diverged case, or one
     with a NaN in a column a limit state reads, is excluded and counted in ``n_excluded``.
     """
+    results = with_default_profiles(results)  # a table without the profile columns ran the default pair
     limits = dict(load_limits() if limits is None else limits)
     for ls in extra:
         limits[ls.name] = ls
