@@ -7,7 +7,7 @@ One process, one Taichi thread, pinned to one CPU. The batch is the bench's full
 set is timed as the CPU time of a ``duration_s`` batch minus that of a 2-step batch (start-up and
 the static solve cancel), divided by the extra case-steps; the smallest of ``repeats`` runs is
 kept. Stages are switched off through the kernel's ``profile_skip`` constant
-(kernels.batch.SKIP_CONTACT / SKIP_TRACK / SKIP_SUSPENSION): with the contact off the wheelsets
+(kernels.layout.SKIP_CONTACT / SKIP_TRACK / SKIP_SUSPENSION): with the contact off the wheelsets
 fall freely, so the rows below the first are timings of the remaining stages, not simulations.
 
 It also prints the per-core budget of the issue-9 throughput target (11 simulated case-seconds
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     from fragility.bench_worker import BENCH_PGA_G, BENCH_RECORD, bench_cases
     from fragility.records.io import load_record
     from fragility.simulation import SimulationSettings, run_cases
-    from kernels.batch import SKIP_CONTACT, SKIP_SUSPENSION, SKIP_TRACK
+    from kernels.layout import SKIP_CONTACT, SKIP_SUSPENSION, SKIP_TRACK
 
     settings = SimulationSettings(threads=1)
     dt = settings.dt_s

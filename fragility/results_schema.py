@@ -28,6 +28,7 @@ import pandas as pd
 from fragility.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re-exported: the IM names a case may carry
 from fragility.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
 from fragility.errors import UserInputError
+from fragility.records.units import G_MPS2
 
 #: version of the column set below; bump it when a column changes meaning
 SCHEMA_VERSION = 1
@@ -238,8 +239,9 @@ def write_results_dir(path: str | Path, table: pd.DataFrame, batch_size: int = 6
 # synthetic results with known fragility, for tests
 # ---------------------------------------------------------------------------------------------
 
-#: static wheel load of a 14 t axle, kN (physics_facts.md §0: P0 = 14 t -> 68.7 kN per wheel)
-STATIC_WHEEL_LOAD_KN = 14.0 * 9.81 / 2.0
+#: static wheel load of a 14 t axle, kN (physics_facts.md §0: P0 = 14 t -> 68.6 kN per wheel,
+#: standard gravity)
+STATIC_WHEEL_LOAD_KN = 14.0 * G_MPS2 / 2.0
 #: how the synthetic medians of the other indices relate to the Q/P median (documented, arbitrary)
 SYNTHETIC_THETA_FACTORS = {"max_qp": 1.0, "max_dpp": 1.3, "max_sum_q_kN": 1.6, "max_wheel_lift_mm": 2.5}
 SYNTHETIC_LIMITS = {"max_qp": 0.8, "max_dpp": 0.8, "max_sum_q_kN": 55.0, "max_wheel_lift_mm": 25.0}

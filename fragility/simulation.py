@@ -17,6 +17,7 @@ import pandas as pd
 from fragility import static_cache
 from fragility.errors import UserInputError
 from fragility.results_schema import WHEELS
+from kernels.layout import HIST_POSE_FIELDS
 
 #: derived static states and contact tables, per (vehicle, track, wheel step) — computed once
 _CACHE: dict = {}
@@ -161,9 +162,11 @@ def _irregularities(cases: pd.DataFrame, settings: SimulationSettings, car_lengt
 
 def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSettings(), progress=None,
               history_case_ids=(), history_decimation: int = 10, sim_overrides: dict | None = None) -> SimulationResult:
-    """Simulate the rows of ``cases`` in one batch kernel (see module docstring). ``sim_overrides``:
-    simulator constants by :data:`kernels.batch.SIM_SLOTS` name (benchmarks/stage_costs.py switches
+    """Simulate the rows of ``cases`` in one batch kernel (see module docstring); the derailment and
+    divergence criteria come from fragility/data/simulation_criteria.json. ``sim_overrides``:
+    simulator constants by :data:`kernels.layout.SIM_SLOTS` name (benchmarks/stage_costs.py switches
     stages off with ``profile_skip``; never in production)."""
+    from fragility.model_params import load_simulation_criteria
     from kernels import batch
 
     required = ("case_id", "model", "record", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s")
@@ -200,8 +203,9 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
     hist_rows = [ids.index(c) for c in history_case_ids if c in ids]
     static_name = _static_states_from_disk(setup)
     known = set(setup["static"])
-    res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, case_arrays, records, irr, irr_step,
-                          dt=settings.dt_s, chunk_steps=settings.chunk_steps, history_cases=hist_rows,
+    res = batch.run_batch(tables, params.vp, params.tp, case_arrays, records, irr, irr_step,
+                          criteria=load_simulation_criteria(), dt=settings.dt_s,
+                          chunk_steps=settings.chunk_steps, history_cases=hist_rows,
                           history_decimation=history_decimation, sim_overrides=sim_overrides,
                           progress=progress, threads=settings.threads,
                           arch=settings.arch, static_cache=setup["static"])
@@ -214,8 +218,7 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
 
 #: contact-state fields of the leading wheelset that a history records as ``ws1_<field>``
 #: (kernels.batch.HIST_CHANNELS): enough to redo its static contact solution at any recorded instant
-POSE_FIELDS = ("y", "z", "roll", "yaw", "rail_l_dy", "rail_l_dz", "rail_l_dgamma", "rail_r_dy", "rail_r_dz",
-               "rail_r_dgamma")
+POSE_FIELDS = HIST_POSE_FIELDS
 
 
 def leading_wheelset_state(row) -> np.ndarray:
@@ -265,17 +268,18 @@ def peaks_table(res: dict, case_ids, wheel_load_N: float) -> pd.DataFrame:
     """Kernel peaks -> the results-schema columns (SI converted to kN / mm at this edge)."""
     from kernels import batch
 
+    from kernels.layout import PK_DPP, PK_FY, PK_FZ, PK_LIFT, PK_QP, sum_q_peak, wheel_peak
+
     pk = res["peaks"]
-    W = batch.N_WHEEL_PEAKS
     out = {"case_id": np.asarray(case_ids, int)}
     for w, name in enumerate(WHEELS):
-        out[f"max_qp_{name}"] = pk[:, w * W + 0]
-        out[f"max_dpp_{name}"] = pk[:, w * W + 1]
-        out[f"max_fy_kN_{name}"] = pk[:, w * W + 2] / 1e3
-        out[f"max_fz_kN_{name}"] = pk[:, w * W + 3] / 1e3
-        out[f"max_lift_mm_{name}"] = pk[:, w * W + 4] * 1e3
+        out[f"max_qp_{name}"] = pk[:, wheel_peak(w, PK_QP)]
+        out[f"max_dpp_{name}"] = pk[:, wheel_peak(w, PK_DPP)]
+        out[f"max_fy_kN_{name}"] = pk[:, wheel_peak(w, PK_FY)] / 1e3
+        out[f"max_fz_kN_{name}"] = pk[:, wheel_peak(w, PK_FZ)] / 1e3
+        out[f"max_lift_mm_{name}"] = pk[:, wheel_peak(w, PK_LIFT)] * 1e3
     for k in range(4):
-        out[f"max_sum_q_kN_ws{k + 1}"] = pk[:, batch.PK_SUMQ + k] / 1e3
+        out[f"max_sum_q_kN_ws{k + 1}"] = pk[:, sum_q_peak(k)] / 1e3
     df = pd.DataFrame(out)
     for prefix, overall in (("max_qp", "max_qp"), ("max_dpp", "max_dpp"), ("max_fy_kN", "max_fy_kN"),
                             ("max_fz_kN", "max_fz_kN"), ("max_lift_mm", "max_wheel_lift_mm")):

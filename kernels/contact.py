@@ -387,12 +387,15 @@ def normal_penetration_bound(tf: ti.template(), tin: ti.template(), gap, px, ux,
 
 
 @ti.func
-def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, slot, k,
-                  model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg,
-                  vY, vZ, vphi, vpsi, V, rvY, rvZ):
-    """Refine the contact at wheel sample k and write all its quantities (see module docstring)."""
+def refine_contact(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg):
+    """Refine the contact at wheel sample k (kernels.contact_numpy, step 5): penetrations of
+    samples k, k-1, k+1 give a parabola whose vertex, at offset s in [-0.5, 0.5] samples, is the
+    contact; the geometry there is interpolated linearly between k and the neighbour j on the
+    side of the vertex.
+
+    Returns j, |s|, the vertical and normal penetrations at the vertex (dz, dn) and the
+    interpolated geometry (x, r, t, X, Y, Z, nY, nZ, x_rail vertical, x_rail normal)."""
     nw = tin[PI["n_wheel"]]
-    # samples k, k-1, k+1 give the parabola; then the neighbour j on the side of its vertex
     lv0 = 0.0
     ln0 = 0.0
     lvm = 0.0
@@ -400,7 +403,6 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     lvp = 0.0
     lnp = 0.0
     s = 0.0
-    j = k
     g_k = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     g_m = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     g_p = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -446,33 +448,16 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
         dz = on_parabola(lvm, lv0, lvp, s)
         dn = on_parabola(lnm, ln0, lnp, s)
     w = ti.abs(s)
-    gc = g_k * (1.0 - w) + g_j * w
-    xc = gc[0]
-    rc = gc[1]
-    tc = gc[2]
-    Xc = gc[3]
-    Yc = gc[4]
-    Zc = gc[5]
-    nYc = gc[6]
-    nZc = gc[7]
-    nn = ti.sqrt(nYc * nYc + nZc * nZc)
-    ncY = -nYc / nn
-    ncZ = -nZc / nn
-    theta = ti.atan2(-sigma * ncY, ncZ)
-    kn = k
-    if w >= 0.5:
-        kn = j
-    x_rail = gc[8]
-    if model >= 3:
-        x_rail = gc[9]
-    # rail sample nearest to the rail contact point
+    return j, w, dz, dn, g_k * (1.0 - w) + g_j * w
+
+
+@ti.func
+def point_curvatures(tf: ti.template(), tin: ti.template(), k, j, x_rail):
+    """Wheel and rail curvatures at the contact: the more convex of the two samples around it on
+    each profile. Inside an arc both are the same; at a joint the nearest sample may lie on an arc
+    that cannot carry the contact there (a concave wheel arc tighter than the rail crown: B < 0,
+    no Hertz ellipse), while the admissible side of the joint is the more convex one."""
     nr = tin[PI["n_rail"]]
-    ir = ti.cast(ti.floor((x_rail - tf[PF["rail_x0"]]) / tf[PF["rail_dx"]] + 0.5), ti.i32)
-    ir = ti.min(ti.max(ir, 0), nr - 1)
-    # curvatures: the more convex of the two samples around the contact on each profile. Inside
-    # an arc both are the same; at a joint the nearest sample may lie on an arc that cannot carry
-    # the contact there (a concave wheel arc tighter than the rail crown: B < 0, no Hertz
-    # ellipse), while the admissible side of the joint is the more convex one.
     ir0 = ti.min(ti.max(ti.cast(ti.floor((x_rail - tf[PF["rail_x0"]]) / tf[PF["rail_dx"]]), ti.i32), 0), nr - 1)
     ir1 = ti.min(ir0 + 1, nr - 1)
     kappa_r = ti.max(tf[tin[PI["r_kappa"]] + ir0], tf[tin[PI["r_kappa"]] + ir1])
@@ -481,9 +466,17 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     if tf[PF["seed_signs"]] > 0.5:
         kw_k = ti.abs(kw_k)
         kw_j = ti.abs(kw_j)
-    kappa_w = ti.max(kw_k, kw_j)
+    return ti.max(kw_k, kw_j), kappa_r
 
-    # --- normal contact: compression (Eq. 4 / Eq. 3), stiffness (Eq. 7 / Eq. 8), force (Eq. 6)
+
+@ti.func
+def normal_stage(tf: ti.template(), tin: ti.template(), model, dz, dn, theta, rc, tc, xc, x_rail, ir, kappa_w,
+                 kappa_r):
+    """Normal contact: compression (Eq. 4 for Models 1-2 / Eq. 3), relative curvatures, stiffness
+    (Eq. 7 / Eq. 8), force (Eq. 6) and the Hertz semi-axes; with patch averaging on, the
+    curvatures are averaged over the patch (patch_curvature), its width from the previous pass.
+
+    Returns delta, K, N, a, b and the curvatures used."""
     delta = dn
     if model <= 2:
         delta = dz / ti.cos(theta)
@@ -492,19 +485,24 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     B_point = ti.max(0.5 * (kappa_w + kappa_r), 1e-3 * A)
     K, N, a, b = normal_contact(tf, tin, model, rc, delta, A, B_point)
     if tf[PF["patch_curvature"]] > 0.5:
-        # the curvatures averaged over the patch (patch_curvature), its width from the previous pass
         sr = tf[tin[PI["r_dz"]] + ir]
         for _ in ti.static(range(PATCH_PASSES)):
             half_w = ti.max(b / ti.sqrt(1.0 + tc * tc), tf[PF["wheel_dx"]])
             half_r = ti.max(b / ti.sqrt(1.0 + sr * sr), tf[PF["rail_dx"]])
-            kappa_w = patch_curvature(tf, tin[PI["w_kmom"]], tin[PI["w_kappa"]], nw, tf[PF["wheel_x0"]],
-                                      tf[PF["wheel_dx"]], xc, half_w)
-            kappa_r = patch_curvature(tf, tin[PI["r_kmom"]], tin[PI["r_kappa"]], nr, tf[PF["rail_x0"]],
-                                      tf[PF["rail_dx"]], x_rail, half_r)
+            kappa_w = patch_curvature(tf, tin[PI["w_kmom"]], tin[PI["w_kappa"]], tin[PI["n_wheel"]],
+                                      tf[PF["wheel_x0"]], tf[PF["wheel_dx"]], xc, half_w)
+            kappa_r = patch_curvature(tf, tin[PI["r_kmom"]], tin[PI["r_kappa"]], tin[PI["n_rail"]],
+                                      tf[PF["rail_x0"]], tf[PF["rail_dx"]], x_rail, half_r)
             B = ti.max(0.5 * (kappa_w + kappa_r), PATCH_B_FLOOR * B_point)
             K, N, a, b = normal_contact(tf, tin, model, rc, delta, A, B)
+    return delta, K, N, a, b, kappa_w, kappa_r
 
-    # --- creepages from the wheelset's motion
+
+@ti.func
+def creepages(tf: ti.template(), Xc, Yc, Zc, ncY, ncZ, Yw, Zw, lx, ly, lz, vY, vZ, vphi, vpsi, V, rvY, rvZ):
+    """Longitudinal, lateral and spin creepage (module docstring): the velocity of the wheel
+    material point at the contact, v_O + omega x (P - O), minus the rail's, resolved on
+    (e_X, t2 = (0, ncZ, -ncY)) and divided by V; spin = omega . n_c / V. Zero below speed_min."""
     r0 = tf[PF["r0"]]
     px = Xc
     py = Yc - Yw
@@ -525,7 +523,13 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
         xi_x = dvx / V
         xi_y = (dvy * t2y + dvz * t2z) / V
         xi_sp = (wy * ncY + wz * ncZ) / V
-    # --- Kalker linear theory + Shen-Hedrick-Elkins
+    return xi_x, xi_y, xi_sp
+
+
+@ti.func
+def creep_forces(tf: ti.template(), tin: ti.template(), N, a, b, xi_x, xi_y, xi_sp):
+    """Kalker's linear theory, F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp, M_z = f23 xi_y -
+    f33 xi_sp, scaled by the Shen-Hedrick-Elkins saturation (module docstring)."""
     Gs = tf[PF["shear_modulus"]]
     fx = 0.0
     fy = 0.0
@@ -544,10 +548,51 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
         fx *= eps
         fy *= eps
         mz *= eps
+    return fx, fy, mz
+
+
+@ti.func
+def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, slot, k,
+                  model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg,
+                  vY, vZ, vphi, vpsi, V, rvY, rvZ):
+    """Refine the contact at wheel sample k and write all its quantities (see module docstring):
+    refine -> contact frame -> normal contact -> creep -> store."""
+    # --- refine: the contact point between samples k and j, its geometry gc
+    j, w, dz, dn, gc = refine_contact(tf, tin, k, model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg)
+    xc = gc[0]
+    rc = gc[1]
+    tc = gc[2]
+    Xc = gc[3]
+    Yc = gc[4]
+    Zc = gc[5]
+    # contact normal n_c = (0, ncY, ncZ) into the rail, the contact angle, the sample nearest
+    nn = ti.sqrt(gc[6] * gc[6] + gc[7] * gc[7])
+    ncY = -gc[6] / nn
+    ncZ = -gc[7] / nn
+    theta = ti.atan2(-sigma * ncY, ncZ)
+    kn = k
+    if w >= 0.5:
+        kn = j
+    x_rail = gc[8]
+    if model >= 3:
+        x_rail = gc[9]
+    # rail sample nearest to the rail contact point
+    nr = tin[PI["n_rail"]]
+    ir = ti.cast(ti.floor((x_rail - tf[PF["rail_x0"]]) / tf[PF["rail_dx"]] + 0.5), ti.i32)
+    ir = ti.min(ti.max(ir, 0), nr - 1)
+    # --- normal contact
+    kappa_w, kappa_r = point_curvatures(tf, tin, k, j, x_rail)
+    delta, K, N, a, b, kappa_w, kappa_r = normal_stage(tf, tin, model, dz, dn, theta, rc, tc, xc, x_rail, ir,
+                                                       kappa_w, kappa_r)
+    # --- creep: Kalker + Shen-Hedrick-Elkins; the patch force on the wheel F = N n_c + F_x e_X + F_y t2
+    xi_x, xi_y, xi_sp = creepages(tf, Xc, Yc, Zc, ncY, ncZ, Yw, Zw, lx, ly, lz, vY, vZ, vphi, vpsi, V, rvY, rvZ)
+    fx, fy, mz = creep_forces(tf, tin, N, a, b, xi_x, xi_y, xi_sp)
+    t2y = ncZ
+    t2z = -ncY
     FX = fx
     FY = N * ncY + fy * t2y
     FZ = N * ncZ + fy * t2z
-
+    # --- store
     zone = 0
     if xc < tf[PF["flange_x"]]:
         zone = 1
@@ -579,6 +624,43 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     out[i_case, side, slot, C["pos_y"]] = Yc
     out[i_case, side, slot, C["pos_z"]] = Zc
     out[i_case, side, slot, C["x_rail"]] = x_rail
+
+
+@ti.func
+def normal_metric(tf: ti.template(), tin: ti.template(), t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v,
+                  prune, in_zone, best, nr, rx0, rdx, o_z, o_dz, iters):
+    """Normal penetration of a penetrating scanned sample, by which Models 3-4 rank a zone's
+    samples (Eq. 3): Newton along the wheel normal (rail local frame) from the vertical estimate.
+    A sample whose normal penetration provably stays below the zone's best so far cannot be its
+    contact: its Newton solve is skipped (normal_penetration_bound) and -1e30 returned."""
+    metric = -1.0e30
+    q = ti.sqrt(1.0 + t * t)
+    nY = (rho_y - t * ly) / q
+    nZ = (rho_z - t * lz) / q
+    ux = -sigma * nY * cg - nZ * sg
+    uz = sigma * nY * sg - nZ * cg
+    if prune and in_zone == 1 and normal_penetration_bound(tf, tin, f0 - pz, px, ux, uz, nr, rx0, rdx,
+                                                           o_dz) < best - NORMAL_BOUND_SLACK:
+        metric = -1.0e30
+    else:
+        lam_n, _xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, ux, uz, lam_v * (-nZ), iters)
+        metric = lam_n
+    return metric
+
+
+@ti.func
+def largest_vertical_penetration(tf: ti.template(), k_lo, k_hi, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                                 wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, iters):
+    """Largest vertical penetration over the wheel samples k_lo .. k_hi - 1 lying over the rail
+    (negative: the smallest wheel-rail gap, the wheel-lift measure), every sample evaluated."""
+    lam_max = -1.0e30
+    for k in range(k_lo, k_hi):
+        _t, _ry, _rz, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                                                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
+        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, iters)
+        if in_v == 1 and lam_v > lam_max:
+            lam_max = lam_v
+    return lam_max
 
 
 @ti.func
@@ -676,20 +758,8 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                 best_k = -1
             metric = lam_v
             if model >= 3:
-                q = ti.sqrt(1.0 + t * t)
-                nY = (rho_y - t * ly) / q
-                nZ = (rho_z - t * lz) / q
-                ux = -sigma * nY * cg - nZ * sg
-                uz = sigma * nY * sg - nZ * cg
-                # a sample whose normal penetration provably stays below the zone's best so far
-                # cannot be its contact: its Newton solve is skipped (normal_penetration_bound)
-                if prune and in_zone == 1 and normal_penetration_bound(tf, tin, f0 - pz, px, ux, uz, nr, rx0, rdx,
-                                                             o_dz) < best - NORMAL_BOUND_SLACK:
-                    metric = -1.0e30
-                else:
-                    lam_n, _xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, ux, uz,
-                                                       lam_v * (-nZ), it_n)
-                    metric = lam_n
+                metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, prune,
+                                       in_zone, best, nr, rx0, rdx, o_z, o_dz, it_n)
             if metric > best:
                 best = metric
                 best_k = k
@@ -704,14 +774,8 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
         n_found += 1
     if fast and n_found == 0:
         # no contact: the lift measure is the largest gap over every sample, skipped ones included
-        lam_max = -1.0e30
-        for k in range(k_lo, k_hi):
-            _t, _ry, _rz, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                        wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-                                                        o_z, o_dz)
-            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
-            if in_v == 1 and lam_v > lam_max:
-                lam_max = lam_v
+        lam_max = largest_vertical_penetration(tf, k_lo, k_hi, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
+                                               wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v)
     # pass 2: refine and evaluate each contact
     for slot in range(n_found):
         k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)

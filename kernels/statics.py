@@ -18,8 +18,8 @@ import numpy as np
 
 from kernels import contact, wheelset_statics
 from kernels.contact_tables import C, S, ContactTables, zero_states
-from kernels.layout import (FF_END, RAIL_NODE_DOF, RPHI, RTV, RTW, RV, RW, TP, VP, n_dof,
-                            rail_offset)
+from kernels.layout import (FF_END, LAYER_NODE_DOF, RAIL_NODE_DOF, RPHI, RTV, RTW, RV, RW, TP, VP, base_offset,
+                            n_dof, rail_offset, slab_offset)
 
 
 def track_stiffness(tp: np.ndarray) -> np.ndarray:
@@ -95,9 +95,10 @@ def static_state(tables: ContactTables, vp: np.ndarray, tp: np.ndarray, model: i
         for j in (0, n - 1):
             o = rail_offset(n, side, j) - FF_END
             free[o:o + RAIL_NODE_DOF] = False
-    for blk in (2 * n * RAIL_NODE_DOF, 2 * n * RAIL_NODE_DOF + 3 * n):
+    for layer_offset in (slab_offset, base_offset):
         for j in (0, n - 1):
-            free[blk + 3 * j: blk + 3 * j + 3] = False
+            o = layer_offset(n, j) - FF_END
+            free[o:o + LAYER_NODE_DOF] = False
     Kf = K[np.ix_(free, free)]
     u = np.zeros(m)
     z0 = np.zeros(4)

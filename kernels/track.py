@@ -35,23 +35,14 @@ All track DOFs are relative to the ground (uniform support excitation: -m a_g on
 
 import taichi as ti
 
-from kernels.layout import (FF_BASE, FF_END, FF_RAIL_L, FF_SLAB, FREE_FIELD, LAYER_NODE_DOF, LPHI, LV, LW,
-                            RAIL_NODE_DOF, RPHI, RTV, RTW, RV, RW, TP)
+from kernels.layout import (FF_BASE, FF_SLAB, FREE_FIELD, LPHI, LV, LW, RAIL_NODE_DOF, RPHI, RTV, RTW, RV, RW, TP,
+                            base_offset, free_field_rail_offset, rail_offset, slab_offset)
 
-
-@ti.func
-def rail_dof(n, side, p):
-    return FF_END + (side * n + p) * RAIL_NODE_DOF
-
-
-@ti.func
-def slab_dof(n, p):
-    return FF_END + 2 * n * RAIL_NODE_DOF + p * LAYER_NODE_DOF
-
-
-@ti.func
-def base_dof(n, p):
-    return FF_END + 2 * n * RAIL_NODE_DOF + n * LAYER_NODE_DOF + p * LAYER_NODE_DOF
+#: the state-vector layout of kernels.layout: the very same functions, compiled for the kernels
+rail_dof = ti.func(rail_offset)
+slab_dof = ti.func(slab_offset)
+base_dof = ti.func(base_offset)
+free_field_rail_dof = ti.func(free_field_rail_offset)
 
 
 @ti.func
@@ -99,9 +90,9 @@ def rail_motion(tp: ti.template(), X: ti.template(), V: ti.template(), i, side, 
     dw = n1 * V[i, a + RW] + s * n2 * V[i, a + RTW] + n3 * V[i, b + RW] + s * n4 * V[i, b + RTW]
     dv = n1 * V[i, a + RV] + s * n2 * V[i, a + RTV] + n3 * V[i, b + RV] + s * n4 * V[i, b + RTV]
     dphi = (1.0 - xi) * V[i, a + RPHI] + xi * V[i, b + RPHI]
-    ff = FREE_FIELD + FF_RAIL_L + 3 * side
-    return (w + X[i, ff + 1], v + X[i, ff + 0], phi + X[i, ff + 2],
-            dw + V[i, ff + 1], dv + V[i, ff + 0], dphi + V[i, ff + 2])
+    ff = free_field_rail_dof(side)       # a (v, w, phi) group
+    return (w + X[i, ff + LW], v + X[i, ff + LV], phi + X[i, ff + LPHI],
+            dw + V[i, ff + LW], dv + V[i, ff + LV], dphi + V[i, ff + LPHI])
 
 
 @ti.func
@@ -121,52 +112,31 @@ def add_rail_load(tp: ti.template(), F: ti.template(), i, side, head, x_rear, x,
     F[i, b + RPHI] = F[i, b + RPHI] + xi * mx
 
 
+# ------------------------------------------------------------------------------ force laws
 @ti.func
-def layer_between(X: ti.template(), V: ti.template(), F: ti.template(), i, upper, lower, kv, cv, kl, cl, width):
-    """Distributed vertical/lateral spring-damper layer between two (v, w, phi) node groups.
+def fastener_law(w, v, phi, dw, dv, xs, vs, sig, fp):
+    """Fastener: vertical and lateral spring-dampers and a roll spring between a rail (vertical w,
+    lateral v, roll phi; rates dw, dv) and the slab's rail seat at lateral sig * b (slab group
+    (v, w, phi) xs, rates vs); fp = (k_z, c_z, k_y, c_y, k_roll, b) (module docstring).
 
-    ``lower`` < 0 means the ground (relative coordinates: at rest)."""
-    dv = X[i, upper + LV]
-    dw = X[i, upper + LW]
-    dp = X[i, upper + LPHI]
-    vv = V[i, upper + LV]
-    vw = V[i, upper + LW]
-    vp_ = V[i, upper + LPHI]
-    if lower >= 0:
-        dv -= X[i, lower + LV]
-        dw -= X[i, lower + LW]
-        dp -= X[i, lower + LPHI]
-        vv -= V[i, lower + LV]
-        vw -= V[i, lower + LW]
-        vp_ -= V[i, lower + LPHI]
+    Returns the force on the rail (fz, fy), its roll moment mx, and the roll moment the slab
+    receives with the opposite sign, mx + sig b fz (the vertical force acts at the seat)."""
+    b = fp[5]
+    ws = xs[LW] + sig * b * xs[LPHI]
+    vws = vs[LW] + sig * b * vs[LPHI]
+    fz = -fp[0] * (w - ws) - fp[1] * (dw - vws)
+    fy = -fp[2] * (v - xs[LV]) - fp[3] * (dv - vs[LV])
+    mx = -fp[4] * (phi - xs[LPHI])
+    return fz, fy, mx, mx + sig * b * fz
+
+
+@ti.func
+def layer_forces(dx, dv, kv, cv, kl, cl, width):
+    """Lateral force, vertical force and roll moment of a distributed spring-damper layer (CA
+    mortar, subgrade) for the relative (v, w, phi) displacement dx and velocity dv of its upper
+    side; roll stiffness of a layer of width W: k_v W^2 / 12 (module docstring)."""
     r2 = width * width / 12.0
-    fv = -kl * dv - cl * vv
-    fw = -kv * dw - cv * vw
-    mp = -(kv * dp + cv * vp_) * r2
-    F[i, upper + LV] = F[i, upper + LV] + fv
-    F[i, upper + LW] = F[i, upper + LW] + fw
-    F[i, upper + LPHI] = F[i, upper + LPHI] + mp
-    if lower >= 0:
-        F[i, lower + LV] = F[i, lower + LV] - fv
-        F[i, lower + LW] = F[i, lower + LW] - fw
-        F[i, lower + LPHI] = F[i, lower + LPHI] - mp
-
-
-@ti.func
-def fastener(X: ti.template(), V: ti.template(), F: ti.template(), i, rail, slab, sig, b, kz, cz, ky, cy, kr,
-             ow: ti.template(), ov: ti.template(), ophi: ti.template()):
-    """Rail (w, v, phi at offsets ow, ov, ophi of ``rail``) on the slab's rail seat at lateral sig * b."""
-    ws = X[i, slab + LW] + sig * b * X[i, slab + LPHI]
-    vws = V[i, slab + LW] + sig * b * V[i, slab + LPHI]
-    fz = -kz * (X[i, rail + ow] - ws) - cz * (V[i, rail + ow] - vws)
-    fy = -ky * (X[i, rail + ov] - X[i, slab + LV]) - cy * (V[i, rail + ov] - V[i, slab + LV])
-    mx = -kr * (X[i, rail + ophi] - X[i, slab + LPHI])
-    F[i, rail + ow] = F[i, rail + ow] + fz
-    F[i, rail + ov] = F[i, rail + ov] + fy
-    F[i, rail + ophi] = F[i, rail + ophi] + mx
-    F[i, slab + LW] = F[i, slab + LW] - fz
-    F[i, slab + LV] = F[i, slab + LV] - fy
-    F[i, slab + LPHI] = F[i, slab + LPHI] - (mx + sig * b * fz)
+    return (-kl * dx[LV] - cl * dv[LV], -kv * dx[LW] - cv * dv[LW], -(kv * dx[LPHI] + cv * dv[LPHI]) * r2)
 
 
 @ti.func
@@ -182,30 +152,122 @@ def beam_end_forces(ua, ta, ub, tb, EI, s):
     return f1, f2, -f1, f4
 
 
+# ------------------------------------------------------------------------------ node groups
 @ti.func
-def layer_forces(dx, dv, kv, cv, kl, cl, width):
-    """Lateral force, vertical force and roll moment of a distributed spring-damper layer for the
-    relative (v, w, phi) displacement dx and velocity dv of its upper side."""
-    r2 = width * width / 12.0
-    return (-kl * dx[LV] - cl * dv[LV], -kv * dx[LW] - cv * dv[LW], -(kv * dx[LPHI] + cv * dv[LPHI]) * r2)
+def load_rail_node(A: ti.template(), i, r):
+    """The (w, w', v, v', phi) group at offset r of row i of A."""
+    return ti.Vector([A[i, r + RW], A[i, r + RTW], A[i, r + RV], A[i, r + RTV], A[i, r + RPHI]])
 
 
 @ti.func
-def store_node(F: ti.template(), i, o_rail, o_slab, o_base, n, q, f_rail_l, f_rail_r, f_slab, f_base):
+def load_layer_node(A: ti.template(), i, o):
+    """The (v, w, phi) group at offset o of row i of A (slab, base and free-field groups)."""
+    return ti.Vector([A[i, o + LV], A[i, o + LW], A[i, o + LPHI]])
+
+
+@ti.func
+def store_node(F: ti.template(), i, n, q, f_rail_l, f_rail_r, f_slab, f_base):
     """Write the finished forces of window node q (all but the slab and base vertical ones)."""
     for side in ti.static(range(2)):
-        r = o_rail + (side * n + q) * RAIL_NODE_DOF
+        r = rail_dof(n, side, q)
         fr = f_rail_l
         if ti.static(side == 1):
             fr = f_rail_r
         for d in ti.static(range(RAIL_NODE_DOF)):
             F[i, r + d] = fr[d]
-    sl = o_slab + q * LAYER_NODE_DOF
-    bs = o_base + q * LAYER_NODE_DOF
+    sl = slab_dof(n, q)
+    bs = base_dof(n, q)
     F[i, sl + LV] = f_slab[LV]
     F[i, sl + LPHI] = f_slab[LPHI]
     F[i, bs + LV] = f_base[LV]
     F[i, bs + LPHI] = f_base[LPHI]
+
+
+# ------------------------------------------------------------------------------ window stages
+@ti.func
+def rail_element(g_prev, f_node, x_prev, x_node, EIv, EIl, kt_rail, s):
+    """Rail element (prev, p): vertical and lateral Hermite bending, linear torsion; its end
+    forces taken off the force groups of prev (g_prev) and p (f_node), which it returns."""
+    for plane in ti.static(range(2)):
+        dw = ti.static(RW if plane == 0 else RV)
+        dt = ti.static(RTW if plane == 0 else RTV)
+        EI = EIv
+        if ti.static(plane == 1):
+            EI = EIl
+        f1, f2, f3, f4 = beam_end_forces(x_prev[dw], x_prev[dt], x_node[dw], x_node[dt], EI, s)
+        g_prev[dw] -= f1
+        g_prev[dt] -= f2 * s
+        f_node[dw] -= f3
+        f_node[dt] -= f4 * s
+    m = kt_rail * (x_node[RPHI] - x_prev[RPHI])
+    g_prev[RPHI] += m
+    f_node[RPHI] -= m
+    return g_prev, f_node
+
+
+@ti.func
+def rail_node(X: ti.template(), V: ti.template(), F: ti.template(), i, r, j, sig, g_prev, x_prev, xs, vs, fs,
+              EIv, EIl, kt_rail, s, fp):
+    """One rail at window node p (DOFs from r): element (prev, p) unless p is the rear node, then
+    p's fastener on the slab's rail seat at lateral sig * b. Returns p's displacements, p's forces
+    so far, prev's forces and the slab node's forces."""
+    xr = load_rail_node(X, i, r)
+    vr = load_rail_node(V, i, r)
+    fr = load_rail_node(F, i, r)
+    if j > 0:
+        g_prev, fr = rail_element(g_prev, fr, x_prev, xr, EIv, EIl, kt_rail, s)
+    fz, fy, mx, m_seat = fastener_law(xr[RW], xr[RV], xr[RPHI], vr[RW], vr[RV], xs, vs, sig, fp)
+    fr[RW] += fz
+    fr[RV] += fy
+    fr[RPHI] += mx
+    fs[LW] -= fz
+    fs[LV] -= fy
+    fs[LPHI] -= m_seat
+    return xr, fr, g_prev, fs
+
+
+@ti.func
+def layer_torsion(g_prev, f_node, x_prev, x_node, kt):
+    """Torsion (k_t = GJ / s) between consecutive slab or base nodes prev and p."""
+    m = kt * (x_node[LPHI] - x_prev[LPHI])
+    g_prev[LPHI] += m
+    f_node[LPHI] -= m
+    return g_prev, f_node
+
+
+@ti.func
+def free_field_forces(X: ti.template(), V: ti.template(), F: ti.template(), i, fp, kmz, cmz, kmy, cmy, wm,
+                      ksz, csz, ksy, csy, wsg):
+    """The free-field cross-section: the same fastener and layer laws as a window node, no
+    longitudinal coupling; its rail groups are (v, w, phi)."""
+    ffs = FREE_FIELD + FF_SLAB
+    ffb = FREE_FIELD + FF_BASE
+    xs = load_layer_node(X, i, ffs)
+    vs = load_layer_node(V, i, ffs)
+    for side in range(2):
+        sig = 1.0 - 2.0 * side
+        r = free_field_rail_dof(side)
+        fz, fy, mx, m_seat = fastener_law(X[i, r + LW], X[i, r + LV], X[i, r + LPHI], V[i, r + LW],
+                                          V[i, r + LV], xs, vs, sig, fp)
+        F[i, r + LW] = F[i, r + LW] + fz
+        F[i, r + LV] = F[i, r + LV] + fy
+        F[i, r + LPHI] = F[i, r + LPHI] + mx
+        F[i, ffs + LW] = F[i, ffs + LW] - fz
+        F[i, ffs + LV] = F[i, ffs + LV] - fy
+        F[i, ffs + LPHI] = F[i, ffs + LPHI] - m_seat
+    xb = load_layer_node(X, i, ffb)
+    vb = load_layer_node(V, i, ffb)
+    fv, fw, mp = layer_forces(xs - xb, vs - vb, kmz, cmz, kmy, cmy, wm)       # CA mortar
+    F[i, ffs + LV] = F[i, ffs + LV] + fv
+    F[i, ffs + LW] = F[i, ffs + LW] + fw
+    F[i, ffs + LPHI] = F[i, ffs + LPHI] + mp
+    F[i, ffb + LV] = F[i, ffb + LV] - fv
+    F[i, ffb + LW] = F[i, ffb + LW] - fw
+    F[i, ffb + LPHI] = F[i, ffb + LPHI] - mp
+    fv, fw, mp = layer_forces(xb, vb, ksz, csz, ksy, csy, wsg)                # subgrade
+    F[i, ffb + LV] = F[i, ffb + LV] + fv
+    F[i, ffb + LW] = F[i, ffb + LW] + fw
+    F[i, ffb + LPHI] = F[i, ffb + LPHI] + mp
 
 
 @ti.func
@@ -219,12 +281,9 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
     EIv = E * tp[TP["rail_I_vertical_m4"]]
     EIl = E * tp[TP["rail_I_lateral_m4"]]
     kt_rail = tp[TP["rail_shear_modulus_Pa"]] * tp[TP["rail_torsion_J_m4"]] / s
-    kfz = tp[TP["fastener_vertical_N_per_m"]]
-    cfz = tp[TP["fastener_vertical_Ns_per_m"]]
-    kfy = tp[TP["fastener_lateral_N_per_m"]]
-    cfy = tp[TP["fastener_lateral_Ns_per_m"]]
-    kfr = tp[TP["fastener_roll_Nm_per_rad"]]
-    bseat = tp[TP["rail_seat_half_span_m"]]
+    fp = ti.Vector([tp[TP["fastener_vertical_N_per_m"]], tp[TP["fastener_vertical_Ns_per_m"]],
+                    tp[TP["fastener_lateral_N_per_m"]], tp[TP["fastener_lateral_Ns_per_m"]],
+                    tp[TP["fastener_roll_Nm_per_rad"]], tp[TP["rail_seat_half_span_m"]]])
     kmz = tp[TP["mortar_vertical_N_per_m"]]
     cmz = tp[TP["mortar_vertical_Ns_per_m"]]
     kmy = tp[TP["mortar_lateral_N_per_m"]]
@@ -239,9 +298,6 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
     kts = tp[TP["slab_torsion_GJ_Nm2"]] / s
     EIb = tp[TP["base_bending_EI_Nm2"]] / (s * s * s)
     ktb = tp[TP["base_torsion_GJ_Nm2"]] / s
-    o_rail = FF_END
-    o_slab = FF_END + 2 * n * RAIL_NODE_DOF
-    o_base = o_slab + n * LAYER_NODE_DOF
     # One sweep rear to front. The forces of node p are summed in registers (loaded from F on
     # first touch, stored once complete) in exactly the order of a DOF-by-DOF accumulation in F:
     # element (prev, p) first, then p's fastener and layers; p's own rail, roll and lateral DOFs
@@ -273,64 +329,19 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
             p = p + 1
             if p >= n:
                 p -= n
-        sl = o_slab + p * LAYER_NODE_DOF
-        bs = o_base + p * LAYER_NODE_DOF
-        ra = [o_rail + p * RAIL_NODE_DOF, o_rail + (n + p) * RAIL_NODE_DOF]
-        xs = ti.Vector([X[i, sl + LV], X[i, sl + LW], X[i, sl + LPHI]])
-        vs = ti.Vector([V[i, sl + LV], V[i, sl + LW], V[i, sl + LPHI]])
-        xb = ti.Vector([X[i, bs + LV], X[i, bs + LW], X[i, bs + LPHI]])
-        vb = ti.Vector([V[i, bs + LV], V[i, bs + LW], V[i, bs + LPHI]])
-        fs = ti.Vector([F[i, sl + LV], F[i, sl + LW], F[i, sl + LPHI]])
-        fb = ti.Vector([F[i, bs + LV], F[i, bs + LW], F[i, bs + LPHI]])
-        x_new_l = zero5
-        x_new_r = zero5
-        for side in ti.static(range(2)):
-            sig = 1.0 - 2.0 * side
-            r = ra[side]
-            xr = ti.Vector([X[i, r + RW], X[i, r + RTW], X[i, r + RV], X[i, r + RTV], X[i, r + RPHI]])
-            vr = ti.Vector([V[i, r + RW], V[i, r + RTW], V[i, r + RV], V[i, r + RTV], V[i, r + RPHI]])
-            fr = ti.Vector([F[i, r + RW], F[i, r + RTW], F[i, r + RV], F[i, r + RTV], F[i, r + RPHI]])
-            gr = g_rail_l
-            xq = x_rail_l
-            if ti.static(side == 1):
-                gr = g_rail_r
-                xq = x_rail_r
-            if j > 0:
-                # rail element (prev, p): vertical and lateral Hermite bending, torsion
-                for plane in ti.static(range(2)):
-                    dw = ti.static(RW if plane == 0 else RV)
-                    dt = ti.static(RTW if plane == 0 else RTV)
-                    EI = EIv
-                    if ti.static(plane == 1):
-                        EI = EIl
-                    f1, f2, f3, f4 = beam_end_forces(xq[dw], xq[dt], xr[dw], xr[dt], EI, s)
-                    gr[dw] -= f1
-                    gr[dt] -= f2 * s
-                    fr[dw] -= f3
-                    fr[dt] -= f4 * s
-                m = kt_rail * (xr[RPHI] - xq[RPHI])
-                gr[RPHI] += m
-                fr[RPHI] -= m
-            # fastener: rail on the slab's rail seat at lateral sig * bseat
-            ws = xs[LW] + sig * bseat * xs[LPHI]
-            vws = vs[LW] + sig * bseat * vs[LPHI]
-            fz = -kfz * (xr[RW] - ws) - cfz * (vr[RW] - vws)
-            fy = -kfy * (xr[RV] - xs[LV]) - cfy * (vr[RV] - vs[LV])
-            mx = -kfr * (xr[RPHI] - xs[LPHI])
-            fr[RW] += fz
-            fr[RV] += fy
-            fr[RPHI] += mx
-            fs[LW] -= fz
-            fs[LV] -= fy
-            fs[LPHI] -= mx + sig * bseat * fz
-            if ti.static(side == 0):
-                g_rail_l = gr
-                f_rail_l = fr
-                x_new_l = xr
-            else:
-                g_rail_r = gr
-                f_rail_r = fr
-                x_new_r = xr
+        sl = slab_dof(n, p)
+        bs = base_dof(n, p)
+        xs = load_layer_node(X, i, sl)
+        vs = load_layer_node(V, i, sl)
+        xb = load_layer_node(X, i, bs)
+        vb = load_layer_node(V, i, bs)
+        fs = load_layer_node(F, i, sl)
+        fb = load_layer_node(F, i, bs)
+        # both rails: element (prev, p), then p's fastener on the rail seat at lateral +b (left), -b
+        x_new_l, f_rail_l, g_rail_l, fs = rail_node(X, V, F, i, rail_dof(n, 0, p), j, 1.0, g_rail_l, x_rail_l,
+                                                    xs, vs, fs, EIv, EIl, kt_rail, s, fp)
+        x_new_r, f_rail_r, g_rail_r, fs = rail_node(X, V, F, i, rail_dof(n, 1, p), j, -1.0, g_rail_r, x_rail_r,
+                                                    xs, vs, fs, EIv, EIl, kt_rail, s, fp)
         # CA mortar between slab and base, subgrade under the base
         fv, fw, mp = layer_forces(xs - xb, vs - vb, kmz, cmz, kmy, cmy, wm)
         fs[LV] += fv
@@ -344,14 +355,11 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
         fb[LW] += fw
         fb[LPHI] += mp
         if j > 0:
-            m = kts * (xs[LPHI] - x_slab[LPHI])
-            g_slab[LPHI] += m
-            fs[LPHI] -= m
-            m = ktb * (xb[LPHI] - x_base[LPHI])
-            g_base[LPHI] += m
-            fb[LPHI] -= m
+            g_slab, fs = layer_torsion(g_slab, fs, x_slab, xs, kts)
+            g_base, fb = layer_torsion(g_base, fb, x_base, xb, ktb)
         if j > 1:
-            # bending of slab and base: moment at the middle node (prev) of (prev2, prev, p)
+            # vertical bending of slab and base (finite differences): the moment at the middle
+            # node (prev) of (prev2, prev, p)
             mom = EIs * (xw2_slab - 2.0 * x_slab[LW] + xs[LW])
             w2_slab -= mom
             g_slab[LW] += 2.0 * mom
@@ -360,10 +368,10 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
             w2_base -= mom
             g_base[LW] += 2.0 * mom
             fb[LW] -= mom
-            F[i, o_slab + p_prev2 * LAYER_NODE_DOF + LW] = w2_slab
-            F[i, o_base + p_prev2 * LAYER_NODE_DOF + LW] = w2_base
+            F[i, slab_dof(n, p_prev2) + LW] = w2_slab
+            F[i, base_dof(n, p_prev2) + LW] = w2_base
         if j > 0:
-            store_node(F, i, o_rail, o_slab, o_base, n, p_prev, g_rail_l, g_rail_r, g_slab, g_base)
+            store_node(F, i, n, p_prev, g_rail_l, g_rail_r, g_slab, g_base)
         # shift: p becomes prev, prev becomes prev2
         w2_slab = g_slab[LW]
         w2_base = g_base[LW]
@@ -377,17 +385,9 @@ def track_forces(tp: ti.template(), X: ti.template(), V: ti.template(), F: ti.te
         x_rail_r = x_new_r
         x_slab = xs
         x_base = xb
-    store_node(F, i, o_rail, o_slab, o_base, n, p, g_rail_l, g_rail_r, g_slab, g_base)
-    F[i, o_slab + p * LAYER_NODE_DOF + LW] = g_slab[LW]
-    F[i, o_base + p * LAYER_NODE_DOF + LW] = g_base[LW]
-    F[i, o_slab + p_prev * LAYER_NODE_DOF + LW] = w2_slab
-    F[i, o_base + p_prev * LAYER_NODE_DOF + LW] = w2_base
-    # free-field cross-section: the same fasteners and layers, no longitudinal coupling; its rail
-    # groups are (v, w, phi)
-    ffs = FREE_FIELD + FF_SLAB
-    ffb = FREE_FIELD + FF_BASE
-    for side in range(2):
-        sig = 1.0 - 2.0 * side
-        fastener(X, V, F, i, FREE_FIELD + FF_RAIL_L + 3 * side, ffs, sig, bseat, kfz, cfz, kfy, cfy, kfr, 1, 0, 2)
-    layer_between(X, V, F, i, ffs, ffb, kmz, cmz, kmy, cmy, wm)
-    layer_between(X, V, F, i, ffb, -1, ksz, csz, ksy, csy, wsg)
+    store_node(F, i, n, p, g_rail_l, g_rail_r, g_slab, g_base)
+    F[i, slab_dof(n, p) + LW] = g_slab[LW]
+    F[i, base_dof(n, p) + LW] = g_base[LW]
+    F[i, slab_dof(n, p_prev) + LW] = w2_slab
+    F[i, base_dof(n, p_prev) + LW] = w2_base
+    free_field_forces(X, V, F, i, fp, kmz, cmz, kmy, cmy, wm, ksz, csz, ksy, csy, wsg)

@@ -24,7 +24,7 @@ Gyroscopic terms of the spinning wheelsets and products of inertia are neglected
 
 import taichi as ti
 
-from kernels.layout import BODY_DOF, CAR, DPITCH, DROLL, DY, DYAW, DZ, VP, WHEELSET0
+from kernels.layout import BODY_DOF, BOGIE0, CAR, DPITCH, DROLL, DY, DYAW, DZ, VP, WHEELSET0
 
 
 @ti.func
@@ -93,7 +93,7 @@ def suspension_forces(vp: ti.template(), X: ti.template(), V: ti.template(), F: 
     hb = vp[VP["bogie_cg_height_m"]]
     hs = vp[VP["secondary_height_m"]]
     for j in range(2):                       # bogies: 0 front, 1 rear
-        bogie = 1 + j
+        bogie = BOGIE0 + j
         xb = lc * (1.0 - 2.0 * j)            # bogie centre along the car body
         for side in range(2):
             sig = 1.0 - 2.0 * side
@@ -138,12 +138,13 @@ def suspension_forces(vp: ti.template(), X: ti.template(), V: ti.template(), F: 
         F[i, (WHEELSET0 + w) * BODY_DOF + DZ] = F[i, (WHEELSET0 + w) * BODY_DOF + DZ] - (2.0 * vp[VP["wheel_load_N"]])
 
 
-def body_masses(vp_named: dict) -> list[list[float]]:
-    """Mass or inertia for every (body, dof); 0 marks a frozen dof (wheelset pitch). Host-side."""
-    car = [vp_named["car_mass_kg"], vp_named["car_mass_kg"], vp_named["car_roll_inertia_kgm2"],
-           vp_named["car_pitch_inertia_kgm2"], vp_named["car_yaw_inertia_kgm2"]]
-    bogie = [vp_named["bogie_mass_kg"], vp_named["bogie_mass_kg"], vp_named["bogie_roll_inertia_kgm2"],
-             vp_named["bogie_pitch_inertia_kgm2"], vp_named["bogie_yaw_inertia_kgm2"]]
-    ws = [vp_named["wheelset_mass_kg"], vp_named["wheelset_mass_kg"], vp_named["wheelset_roll_inertia_kgm2"],
-          0.0, vp_named["wheelset_yaw_inertia_kgm2"]]
+def body_masses(vp) -> list[list[float]]:
+    """Mass or inertia for every (body, dof) from the packed parameters; 0 marks a frozen dof
+    (wheelset pitch). Host-side."""
+    car = [vp[VP["car_mass_kg"]], vp[VP["car_mass_kg"]], vp[VP["car_roll_inertia_kgm2"]],
+           vp[VP["car_pitch_inertia_kgm2"]], vp[VP["car_yaw_inertia_kgm2"]]]
+    bogie = [vp[VP["bogie_mass_kg"]], vp[VP["bogie_mass_kg"]], vp[VP["bogie_roll_inertia_kgm2"]],
+             vp[VP["bogie_pitch_inertia_kgm2"]], vp[VP["bogie_yaw_inertia_kgm2"]]]
+    ws = [vp[VP["wheelset_mass_kg"]], vp[VP["wheelset_mass_kg"]], vp[VP["wheelset_roll_inertia_kgm2"]],
+          0.0, vp[VP["wheelset_yaw_inertia_kgm2"]]]
     return [car, bogie, bogie, ws, ws, ws, ws]

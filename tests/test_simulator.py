@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility.model_params import load_model_params
+from fragility.model_params import load_model_params, load_simulation_criteria
+from fragility.records.units import G_MPS2
 from fragility.simulation import SimulationSettings, run_cases
 
 ELCENTRO_PGA_G = 0.31882
@@ -22,7 +23,7 @@ def test_static_equilibrium_carries_the_car_weight():
     bogies, four wheelsets) within 0.5 %, under every contact model."""
     params = load_model_params()
     v = params.vehicle
-    expected = (v["car_mass_kg"] + 2 * v["bogie_mass_kg"] + 4 * v["wheelset_mass_kg"]) * 9.81 / 8 / 1e3
+    expected = (v["car_mass_kg"] + 2 * v["bogie_mass_kg"] + 4 * v["wheelset_mass_kg"]) * G_MPS2 / 8 / 1e3
     res = run_cases(_cases(4, duration_s=[0.01] * 4))
     fz = res.table[[c for c in res.table.columns if c.startswith("max_fz_kN_w")]].to_numpy()
     assert np.allclose(fz, expected, rtol=5e-3)
@@ -40,7 +41,8 @@ def test_state_stays_at_equilibrium_at_rest():
     params = load_model_params()
     tables = build_tables(wheel_step_mm=0.5)
     cases = {"model": np.array([4]), "speed_mps": np.zeros(1), "duration_s": np.ones(1), "record": np.array([-1])}
-    res = batch.run_batch(tables, params.vp, params.vehicle, params.tp, cases, [], np.zeros((1, 4, 100)), 0.25)
+    res = batch.run_batch(tables, params.vp, params.tp, cases, [], np.zeros((1, 4, 100)), 0.25,
+                          criteria=load_simulation_criteria())
     assert res["status"][0] == batch.STATUS_DONE
     assert np.max(np.abs(res["final_state"][0, :VEHICLE_END])) < 1e-9
 
