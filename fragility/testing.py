@@ -1,6 +1,6 @@
 """A deterministic stand-in for the batch simulator, for tests and dry runs of campaigns.
 
-:func:`fake_simulate_cases` has the contract of ``fragility.simulation.simulate_cases`` and
+:func:`fake_simulate_cases` has the contract of ``fragility.campaign.simulation.simulate_cases`` and
 produces plausible maxima without any physics: every output of a case is a pure function of
 its row (record, scale factor, intensity, irregularity seed, speed, model), so the same case
 gives the same numbers in any batch, process or executor. Demands grow with the intensity
@@ -23,7 +23,7 @@ import zlib
 import numpy as np
 import pandas as pd
 
-from fragility.results_schema import STATIC_WHEEL_LOAD_KN, WHEELS, WHEELSETS
+from fragility.campaign.schema import STATIC_WHEEL_LOAD_KN, WHEELS, WHEELSETS
 
 #: a scale factor above this derails the case (a record scaled absurdly)
 DERAIL_SCALE = 25.0
@@ -44,13 +44,27 @@ def _case_rng(row, model: bool = True) -> np.random.Generator:
     return np.random.default_rng(key)
 
 
+def profile_factor(row) -> float:
+    """The stand-in's factor on the demands of a profile pair: 1 for the default pair, else a
+    fixed number in [0.9, 1.1) from the pair's names (profile files count by their file name)."""
+    from pathlib import Path
+
+    from fragility.campaign.config import DEFAULT_PROFILES
+
+    names = tuple(Path(str(row.get(col, default))).name.lower()
+                  for col, default in zip(("wheel_profile", "rail_profile"), DEFAULT_PROFILES))
+    if names == DEFAULT_PROFILES:
+        return 1.0
+    return 0.9 + 0.2 * (zlib.crc32("/".join(names).encode()) % 1000) / 1000.0
+
+
 def fake_case(row) -> dict:
     """The outputs of one case (a dict of every maximum and flag column)."""
     im = float(row["im"]) if "im" in row else float(row["scale_factor"]) * 0.35
     shared = _case_rng(row, model=False).standard_normal(6)
     own = _case_rng(row).standard_normal(6)
     eps = np.sqrt(0.8) * shared + np.sqrt(0.2) * own
-    factor = MODEL_FACTOR.get(int(row["model"]), 1.0) * (float(row["speed_kmh"]) / 300.0) ** 0.3
+    factor = MODEL_FACTOR.get(int(row["model"]), 1.0) * (float(row["speed_kmh"]) / 300.0) ** 0.3 * profile_factor(row)
     base = factor * (im / 0.35) ** 0.9 * np.exp(0.25 * eps)
     qp, dpp = 0.8 * base[0], 0.8 * 1.1 * base[1]
     sum_q, lift = 55.0 * 0.9 * base[2], 25.0 * 0.6 * base[3] ** 1.5
@@ -85,7 +99,7 @@ def _wait_for_gate(cases: pd.DataFrame) -> None:
 
 
 def fake_simulate_cases(cases: pd.DataFrame, settings=None, progress=None, sleep_s: float | None = None) -> pd.DataFrame:
-    """Stand-in for ``fragility.simulation.simulate_cases``: one output row per case.
+    """Stand-in for ``fragility.campaign.simulation.simulate_cases``: one output row per case.
 
     ``sleep_s`` (default $FRAGILITY_FAKE_SLEEP_S or 0) is spent in two halves, reporting
     progress after each, like a simulator advancing all cases in chunks of steps.

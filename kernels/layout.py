@@ -85,7 +85,7 @@ VEHICLE_SLOTS = (
     "secondary_longitudinal_N_per_m", "secondary_lateral_damper_Ns_per_m",
     "secondary_lateral_damper_saturation_N", "anti_roll_Nm_per_rad", "lateral_stop_gap_m",
     "lateral_stop_N_per_m", "yaw_damper_Ns_per_m", "yaw_damper_blowoff_N", "yaw_damper_blowoff_Ns_per_m",
-    # derived on the host (fragility.model_params): the static wheel load P = m_total g / 8 is the
+    # derived on the host (fragility.campaign.params): the static wheel load P = m_total g / 8 is the
     # only way gravity enters the kernels (the DOFs are measured from the static equilibrium)
     "nominal_radius_m", "wheel_load_N",
 )

@@ -1,4 +1,4 @@
-"""The ``fragility curves`` and ``fragility compare`` commands (DESIGN.md §5)."""
+"""The ``fragility curves`` and ``fragility compare`` commands (docs/design.md §5)."""
 
 import json
 import subprocess
@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from fragility import cli
-from fragility import results_schema as rs
+from fragility.campaign import schema as rs
 
 
 @pytest.fixture(scope="module")

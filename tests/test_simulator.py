@@ -4,9 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fragility.model_params import load_model_params, load_simulation_criteria
-from fragility.records.units import G_MPS2
-from fragility.simulation import SimulationSettings, run_cases
+from fragility.campaign.params import load_model_params, load_simulation_criteria
+from fragility.campaign.simulation import SimulationSettings, run_cases
+from fragility.units import G_MPS2
 
 ELCENTRO_PGA_G = 0.31882
 
@@ -119,7 +119,7 @@ def test_track_stiffness_is_symmetric_and_positive_definite():
 def test_window_length_does_not_change_peak_forces():
     """Doubling the window margins behind and ahead of the car changes the peak wheel-rail forces of a
     seismic case by less than 2 % (the vehicle-induced track response is local)."""
-    import fragility.simulation as sim
+    import fragility.campaign.simulation as sim
     from kernels.layout import TP
 
     cases = _seismic(1).assign(duration_s=0.5)
