@@ -29,6 +29,7 @@ from fragility.campaign.config import IM_MEASURES as IM_NAMES  # noqa: F401 - re
 from fragility.campaign.config import DEFAULT_PROFILES
 from fragility.campaign.config import MODELS  # noqa: F401 - re-exported: the contact models (one home, the config)
 from fragility.errors import UserInputError
+from fragility.units import G_MPS2
 
 #: version of the column set below; bump it when a column changes meaning
 #: (2: wheel_profile and rail_profile added; a version-1 table ran LMA on CHN60 and reads as such)
@@ -258,8 +259,9 @@ def write_results_dir(path: str | Path, table: pd.DataFrame, batch_size: int = 6
 # synthetic results with known fragility, for tests
 # ---------------------------------------------------------------------------------------------
 
-#: static wheel load of a 14 t axle, kN (docs/physics.md §0: P0 = 14 t -> 68.7 kN per wheel)
-STATIC_WHEEL_LOAD_KN = 14.0 * 9.81 / 2.0
+#: static wheel load of a 14 t axle, kN (docs/physics.md §0: P0 = 14 t -> 68.6 kN per wheel,
+#: standard gravity)
+STATIC_WHEEL_LOAD_KN = 14.0 * G_MPS2 / 2.0
 #: how the synthetic medians of the other indices relate to the Q/P median (documented, arbitrary)
 SYNTHETIC_THETA_FACTORS = {"max_qp": 1.0, "max_dpp": 1.3, "max_sum_q_kN": 1.6, "max_wheel_lift_mm": 2.5}
 SYNTHETIC_LIMITS = {"max_qp": 0.8, "max_dpp": 0.8, "max_sum_q_kN": 55.0, "max_wheel_lift_mm": 25.0}
