@@ -71,6 +71,11 @@ def test_a_profile_file_is_copied_into_the_store(tmp_path):
     assert copy.read_bytes() == FIXTURE_WHEEL.read_bytes()
     assert set(seen) == {str(copy.resolve())}  # the simulator loads the store's copy
     assert set(load_results(tmp_path / "r")["wheel_profile"]) == {"my_wheel.prw"}
+    # the report re-runs a case on the store's copy, not on the name in the results
+    from fragility.report.builder import case_profile_pair
+
+    row = load_results(tmp_path / "r").iloc[0]
+    assert case_profile_pair(tmp_path / "r", row) == (str(copy.resolve()), "60n")
 
 
 @pytest.mark.parametrize("extra, message", [

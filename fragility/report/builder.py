@@ -270,6 +270,24 @@ def wheel_force_tables(results: pd.DataFrame) -> dict[str, pd.DataFrame]:
     return out
 
 
+def case_profile_pair(results_dir: Path, row) -> tuple[str, str]:
+    """The (wheel, rail) profiles of a case as the simulator loads them: shipped names, or the
+    absolute paths of the store's copies of profile files (``cases.parquet`` specs)."""
+    from fragility.campaign.schema import DEFAULT_PROFILE_PAIR
+    from fragility.campaign.store import CASES, ResultsStore
+
+    pair = [str(row.get(col, default)) for col, default in DEFAULT_PROFILE_PAIR.items()]
+    cases_path = results_dir / CASES
+    if cases_path.is_file():
+        cases = pd.read_parquet(cases_path)
+        if "wheel_profile_spec" in cases.columns:
+            spec = cases.loc[cases["case_id"] == int(row["case_id"])].iloc[0]
+            store = ResultsStore(results_dir)
+            pair = [store.resolve_profile(str(spec["wheel_profile_spec"])),
+                    store.resolve_profile(str(spec["rail_profile_spec"]))]
+    return pair[0], pair[1]
+
+
 def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: pd.DataFrame):
     """Re-run the group's cases with time histories; returns (settings, {model: history DataFrame})."""
     from fragility.records.io import load_record
@@ -280,8 +298,10 @@ def rerun_case(results_dir: Path, results: pd.DataFrame, manifest: dict, group: 
     load_record(record)  # a store whose records cannot be found: UserInputError, reported as a note
     from fragility.campaign.schema import PROFILE_COLUMNS, with_default_profiles
 
+    wheel, rail = case_profile_pair(Path(results_dir), with_default_profiles(group).iloc[0])
     cases = with_default_profiles(group)[["case_id", "model", "scale_factor", "irregularity_seed", "speed_kmh",
-                                          "duration_s", *PROFILE_COLUMNS]].assign(record=record)
+                                          "duration_s", *PROFILE_COLUMNS]].assign(record=record, wheel_profile=wheel,
+                                                                                  rail_profile=rail)
     settings = simulation_settings(manifest)
     n_steps = float(group["duration_s"].max()) / settings.dt_s
     decimation = 10 if n_steps >= 4000 else 1
@@ -322,7 +342,7 @@ def contact_snapshots(settings, histories: dict, profile_pair=None) -> list[dict
                       "rail_y": 1e3 * state["rail_y"], "rail_z": 1e3 * state["rail_z"],
                       "wheel_y": 1e3 * state["wheel_y"], "wheel_z": 1e3 * state["wheel_z"],
                       "patches": patches, "ylim": (centre - 50.0, centre + 50.0), "zlim": (-40.0, 15.0),
-                      "wheel_profile": profile_pair[0], "rail_profile": profile_pair[1]})
+                      "wheel_profile": Path(profile_pair[0]).name, "rail_profile": Path(profile_pair[1]).name})
     return snaps
 
 
@@ -608,7 +628,7 @@ def _case_section(w: _Writer, results_dir, results, manifest, case_id) -> None:
     plot_histories(axes[0, 1], series("lift_w1r", 1e3), "wheel lift (mm)", "wheel 1 right")
     w.figure(fig, "case_lift", sec, f"Wheel lift relative to the rail, leading wheelset: {what}.")
 
-    snaps = contact_snapshots(settings, hist, (str(key["wheel_profile"]), str(key["rail_profile"])))
+    snaps = contact_snapshots(settings, hist, case_profile_pair(Path(results_dir), key))
     models = sorted(hist)
     fig, axes = new_figure("case_snapshot", 2, len(models))
     for snap in snaps:
