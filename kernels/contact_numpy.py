@@ -143,14 +143,17 @@ def _trace(state, tab, d, r, t):
     return Y, Z, nY, nZ
 
 
-def _penetrations(tab, frame, Y, Z, nY, nZ):
-    """Vertical penetration, normal penetration, their rail local x, and validity, per sample."""
+def _penetrations(tab, frame, Y, Z, nY, nZ, newton_iterations=None):
+    """Vertical penetration, normal penetration, their rail local x, and validity, per sample.
+    ``newton_iterations``: (vertical, normal) Newton iterations; None: NEWTON_VERTICAL, NEWTON_NORMAL
+    (steps 2 and 4), what the kernels use."""
+    it_v, it_n = newton_iterations if newton_iterations is not None else (NEWTON_VERTICAL, NEWTON_NORMAL)
     px, pz = _to_local(tab, frame, Y, Z)
     vx, vz = _dir_to_local(frame, 0.0, 1.0)
     f0, _, _ = _hermite(tab, px)
-    lam_v, xv, in_v = _line_to_rail(tab, px, pz, vx, vz, f0 - pz, NEWTON_VERTICAL)
+    lam_v, xv, in_v = _line_to_rail(tab, px, pz, vx, vz, f0 - pz, it_v)
     ux, uz = _dir_to_local(frame, -nY, -nZ)
-    lam_n, xn, in_n = _line_to_rail(tab, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
+    lam_n, xn, in_n = _line_to_rail(tab, px, pz, ux, uz, lam_v * (-nZ), it_n)
     return lam_v, lam_n, xv, xn, in_v, in_n
 
 
@@ -166,14 +169,15 @@ def _on_parabola(m_prev, m0, m_next, s):
     return m0 + 0.5 * s * (m_next - m_prev) + 0.5 * s * s * (m_next - 2.0 * m0 + m_prev)
 
 
-def search_wheel(tab: ContactTables, state, side: int, model: int) -> list[dict]:
-    """All contacts of one wheel: a list of dicts (SI), at most MAX_CONTACTS."""
+def search_wheel(tab: ContactTables, state, side: int, model: int, newton_iterations=None) -> list[dict]:
+    """All contacts of one wheel: a list of dicts (SI), at most MAX_CONTACTS. ``newton_iterations``
+    (vertical, normal): more than the kernels' (None) to check how far their solves are converged."""
     if model not in (1, 2, 3, 4):
         raise ValueError(f"unknown contact model {model}")
     frame = _rail_frame(tab, state, side)
     xw, d, r, t = _wheel_samples(tab, side)
     Y, Z, nY, nZ = _trace(state, tab, d, r, t)
-    lam_v, lam_n, xv, xn, in_v, _ = _penetrations(tab, frame, Y, Z, nY, nZ)
+    lam_v, lam_n, xv, xn, in_v, _ = _penetrations(tab, frame, Y, Z, nY, nZ, newton_iterations)
     pen = in_v & (lam_v > 0.0)
     n = xw.size
     if model == 1:
@@ -304,11 +308,13 @@ def _patch_mean(prof, xc, half):
     return float(np.sum(w * prof.curvature_per_m) / np.sum(w))
 
 
-def search_states(tab: ContactTables, states: np.ndarray, models) -> list[list[list[dict]]]:
-    """Contacts for many wheelset states: result[i][side] is a list of contact dicts."""
+def search_states(tab: ContactTables, states: np.ndarray, models, newton_iterations=None) -> list[list[list[dict]]]:
+    """Contacts for many wheelset states: result[i][side] is a list of contact dicts
+    (``newton_iterations``: see :func:`search_wheel`)."""
     states = np.atleast_2d(states)
     models = np.broadcast_to(np.asarray(models, int), (states.shape[0],))
-    return [[search_wheel(tab, st, side, int(m)) for side in (0, 1)] for st, m in zip(states, models)]
+    return [[search_wheel(tab, st, side, int(m), newton_iterations) for side in (0, 1)]
+            for st, m in zip(states, models)]
 
 
 def vertical_gaps(tab: ContactTables, state, side: int) -> tuple[np.ndarray, np.ndarray]:
