@@ -11,7 +11,7 @@ convergence is shown, not assumed: halving the step again (``--check-step-mm``) 
 quantity by much less than the 0.5 mm scan's error, the fast and the plain scan must agree to the bit
 at the reference step, and the Newton solves of the penetrations (2 vertical, 3 normal iterations)
 are compared with 10 iterations each in the NumPy twin (largest change of delta must be below
-1e-12 m: the kernels' iterations already meet the issue's tolerance, no tighter option is needed).
+1e-12 m: the kernels' iterations already meet the 1e-12 m tolerance, no tighter option is needed).
 
 **The case** is validation case b (README "Validation"; seed §4.2): El Centro 1940 NS scaled to
 PGA 0.3 g, 300 km/h, Models 1-4, irregularity samples 0 .. samples-1, shortened to ``--duration-s``

@@ -1,4 +1,4 @@
-"""The converged reference of the contact search (issue 19; benchmarks/contact_accuracy.py).
+"""The converged reference of the contact search (benchmarks/contact_accuracy.py).
 
 The reference is the same search (kernels/contact_numpy.py, steps 1-8; seed Eqs. 1-9) with the
 wheel profile sampled every 0.05 mm instead of the simulator's 0.5 mm (README "The simulator";
