@@ -38,7 +38,8 @@ def builtin_names() -> list[str]:
     return shipped.names()
 
 
-def _float_pair(line: str, path: Path, lineno: int):
+def float_pair(line: str, path: Path, lineno: int) -> tuple[float, float]:
+    """Two numbers (y, z or x, h) from one line of a profile file; bad input as one UserInputError line."""
     parts = [p for p in re.split(r"[\s,;]+", line.strip()) if p]
     if len(parts) < 2:
         raise UserInputError(f"{path}: line {lineno}: expected two numbers (y z), got {line.strip()!r}")
@@ -69,7 +70,7 @@ def read_columns(path: Path) -> tuple[np.ndarray, np.ndarray]:
             continue
         if not xs and not re.match(r"^[-+0-9.]", line):
             continue  # a header line
-        x, h = _float_pair(line, path, lineno)
+        x, h = float_pair(line, path, lineno)
         xs.append(x)
         hs.append(h)
     return np.array(xs), np.array(hs)

@@ -21,19 +21,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from fragility.errors import UserInputError
+from kernels.contact_tables import Assembly
 
 #: amplitude of the equivalent conicity (EN 15302: the 3 mm value is the one quoted for running stability)
 CONICITY_AMPLITUDE_MM = 3.0
+
+
+#: the assembly defaults (one home: :class:`kernels.contact_tables.Assembly`)
+_ASSEMBLY = Assembly()
 
 
 @dataclass(frozen=True)
 class GeometryRequest:
     wheel_profile: str = "lma"
     rail_profile: str = "chn60"
-    gauge_mm: float = 1435.0
-    back_to_back_mm: float = 1353.0
-    nominal_radius_m: float = 0.43
-    rail_cant: float = 1.0 / 40.0
+    gauge_mm: float = _ASSEMBLY.gauge_mm
+    back_to_back_mm: float = _ASSEMBLY.back_to_back_mm
+    nominal_radius_m: float = _ASSEMBLY.nominal_radius_m
+    rail_cant: float = _ASSEMBLY.rail_cant
     y_max_mm: float = 15.0
     step_mm: float = 0.1
     approach_mm: float = 0.01

@@ -130,16 +130,10 @@ def parse(path: Path, text: str) -> SimpackFile:
 
 
 def _point(line: str, path: Path, lineno: int) -> tuple[float, float]:
-    parts = [p for p in re.split(r"[\s,;]+", line) if p]
-    if len(parts) < 2:
-        raise UserInputError(f"{path}: line {lineno}: expected two numbers (y z), got {line!r}")
-    try:
-        y, z = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise UserInputError(f"{path}: line {lineno}: not a number in {line!r}") from None
-    if not (math.isfinite(y) and math.isfinite(z)):
-        raise UserInputError(f"{path}: line {lineno}: non-finite coordinate in {line!r}")
-    return y, z
+    """One ``y z`` point line (the plain-file parser: :func:`fragility.profiles.files.float_pair`)."""
+    from fragility.profiles.files import float_pair
+
+    return float_pair(line, path, lineno)
 
 
 def kind_of(parsed: SimpackFile, path: Path) -> str:

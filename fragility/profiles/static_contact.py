@@ -11,7 +11,12 @@ import math
 from dataclasses import dataclass
 
 from fragility.errors import UserInputError
+from kernels.contact_tables import Assembly
 from fragility.profiles.files import load_profile
+
+
+#: the assembly defaults (one home: :class:`kernels.contact_tables.Assembly`)
+_ASSEMBLY = Assembly()
 
 
 @dataclass(frozen=True)
@@ -25,11 +30,11 @@ class ContactRequest:
     speed_kmh: float = 300.0
     wheel_profile: str = "LMA"
     rail_profile: str = "CHN60"
-    gauge_mm: float = 1435.0
-    back_to_back_mm: float = 1353.0
-    nominal_radius_m: float = 0.43
-    rail_cant: float = 1.0 / 40.0
-    friction: float = 0.3
+    gauge_mm: float = _ASSEMBLY.gauge_mm
+    back_to_back_mm: float = _ASSEMBLY.back_to_back_mm
+    nominal_radius_m: float = _ASSEMBLY.nominal_radius_m
+    rail_cant: float = _ASSEMBLY.rail_cant
+    friction: float = _ASSEMBLY.friction
     seed_curvature_signs: bool = False
     #: Hertz curvatures at the contact point instead of averaged over the patch
     point_curvature: bool = False
