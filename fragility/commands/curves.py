@@ -126,12 +126,7 @@ def run(args) -> int:
             "notes": curveset.notes + notes,
         })
     else:
-        several_pairs = len(curveset.profile_pairs) > 1
-        if several_pairs:  # the pair in one column, as tables and figures name it
-            from fragility.campaign.schema import profile_pair_label
-
-            table = table.assign(profile_pair=[profile_pair_label(w, r) for w, r in
-                                               zip(table["wheel_profile"], table["rail_profile"])])
+        table, several_pairs = curveset.labelled_table()
         cols = (["profile_pair"] if several_pairs else []) + [
             "model", "limit_state", "speed_kmh", "method", "theta", "beta", "theta_se", "beta_se",
             "theta_boot_lo", "theta_boot_hi", "n_cases", "n_exceed", "max_stripe_gap", "identifiable"]

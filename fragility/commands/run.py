@@ -52,7 +52,9 @@ def curves_summary(out, campaign) -> dict | None:
     except Exception as exc:  # the summary is a convenience: never fail a finished run over it
         return {"error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
     cols = ["model", "limit_state", "speed_kmh", "method", "theta", "beta", "n_cases", "n_exceed", "max_stripe_gap"]
-    return {"table": curveset.table[cols], "notes": curveset.notes}
+    table, several_pairs = curveset.labelled_table()
+    cols = (["profile_pair"] if several_pairs else []) + cols
+    return {"table": table[cols], "notes": curveset.notes}
 
 
 def after_store(out, campaign, summary: dict, as_json: bool) -> dict:

@@ -414,6 +414,16 @@ class CurveSet:
     #: the (wheel_profile, rail_profile) pairs fitted, in campaign order (the first is the reference)
     profile_pairs: list = field(default_factory=list)
 
+    def labelled_table(self) -> tuple[pd.DataFrame, bool]:
+        """(the curve table, whether it holds several profile pairs); with several, a
+        ``profile_pair`` column names each row's pair as tables and figures do (``wheel/rail``)."""
+        from fragility.campaign.schema import profile_pair_label
+
+        if len(self.profile_pairs) < 2:
+            return self.table, False
+        labels = [profile_pair_label(w, r) for w, r in zip(self.table["wheel_profile"], self.table["rail_profile"])]
+        return self.table.assign(profile_pair=labels), True
+
     def records(self) -> list[dict]:
         """The curves as JSON-ready dicts (the ``curves`` list of ``fragility curves --json``)."""
         return [curve_record(row) for row in self.table.to_dict("records")]
