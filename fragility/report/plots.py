@@ -159,7 +159,7 @@ def plot_pair_medians(ax, points: list[dict], title: str, im_label: str = "PGA (
     for i_pair, pair in enumerate(pairs):  # legend: one grey marker per pair
         drawn += ax.plot([], [], PAIR_MARKERS[i_pair % len(PAIR_MARKERS)], color="0.3",
                          label=pair + (" (reference)" if i_pair == 0 else ""))
-    ax.set_xticks(range(len(models)), [f"Model {m}" for m in models])
+    ax.set_xticks(range(len(models)), [f"M{m}" for m in models])
     ax.set_xlim(-0.6, len(models) - 0.4)
     ax.set_ylabel(f"median θ, {im_label}")
     ax.set_title(title, fontsize=10)
