@@ -73,6 +73,21 @@ class Arc:
 
 
 @dataclass(frozen=True)
+class Polynomial:
+    """Polynomial segment h = sum_k c_k x^k on [x0, x1] (x in mm, power-series coefficients c_0, c_1, ...)."""
+
+    name: str
+    x0: float
+    x1: float
+    coefficients: tuple
+
+    def evaluate(self, x):
+        x = np.asarray(x, float)
+        c = np.asarray(self.coefficients, float)[::-1]           # numpy.polyval: highest power first
+        return np.polyval(c, x), np.polyval(np.polyder(c), x), np.polyval(np.polyder(c, 2), x)
+
+
+@dataclass(frozen=True)
 class AnalyticProfile:
     """A profile made of tangent (or kinked) analytic segments, ordered by increasing x."""
 
@@ -122,6 +137,8 @@ class AnalyticProfile:
             row = {"segment": s.name, "x0_mm": s.x0, "x1_mm": s.x1, "h0_mm": h0, "h1_mm": h1}
             if isinstance(s, Arc):
                 row.update(radius_mm=s.R, convex=s.convex, centre_mm=(s.xc, s.hc))
+            elif isinstance(s, Polynomial):
+                row.update(polynomial_degree=len(s.coefficients) - 1)
             else:
                 row.update(slope=s.slope)
             out.append(row)

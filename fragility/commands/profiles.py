@@ -80,7 +80,10 @@ def _print_entry(e: dict) -> None:
           f"height from the {e['height_reference']})")
     print(f"  {e.get('label', '')}; {e.get('source', '')}")
     for seg in e.get("segments", []):
-        rad = f"R{seg['radius_mm']:g} {'convex' if seg['convex'] else 'concave'}" if "radius_mm" in seg else f"line, slope {seg['slope']:.4f}"
+        if "radius_mm" in seg:
+            rad = f"R{seg['radius_mm']:g} {'convex' if seg['convex'] else 'concave'}"
+        else:
+            rad = f"polynomial of degree {seg['polynomial_degree']}" if "polynomial_degree" in seg else f"line, slope {seg['slope']:.4f}"
         print(f"  {seg['segment']:<18} x {seg['x0_mm']:8.3f} .. {seg['x1_mm']:8.3f} mm   {rad}")
     print(f"  {'x mm':>9} {'height mm':>10} {'slope':>9} {'radius m':>10}  segment")
     for p in e["points"]:

@@ -1,7 +1,7 @@
 """Wheel and rail profiles by name or from files: shipped profiles, plain coordinate files, SIMPACK .prw/.prr.
 
 * Shipped names (case-insensitive; :mod:`fragility.profiles.shipped`): wheels ``lma``, ``lmb``,
-  ``lmb10``, ``xp55``; rails ``chn60``, ``60n``, ``60d``.
+  ``lmb10``, ``xp55``, ``s1002``; rails ``chn60``, ``60n``, ``60d``, ``uic60``.
 * Plain files: two whitespace- or comma-separated columns, lateral position and height in mm;
   ``#`` starts a comment; a non-numeric first line is taken as a header.
 * SIMPACK profile files (``.prw`` wheel, ``.prr`` rail): read as SIMPACK defines them, kind from

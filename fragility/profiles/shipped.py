@@ -1,6 +1,7 @@
 """The shipped wheel and rail profiles: names, what each is built from, and the table quirks handled.
 
-Two arc constructions (:mod:`kernels.profiles`: ``lma``, ``chn60``) and the public coordinate
+Four constructions (:mod:`kernels.profiles`: ``lma``, ``chn60``; :mod:`kernels.en_profiles`:
+``s1002``, ``uic60``, the Manchester contact benchmark's pair) and the public coordinate
 tables of ``fragility/profiles/data/`` (provenance and every correction in its README.md):
 
 * ``lma`` — LMA wheel (CRH2 / CRH380A / CR400AF), the arc construction, checked against ``LMA.txt``;
@@ -10,7 +11,9 @@ tables of ``fragility/profiles/data/`` (provenance and every correction in its R
 * ``xp55`` — XP55 wheel (CRH5), ``XP55.txt``, 2-decimal values (smoothed to 5 µm);
 * ``chn60`` — CHN60 rail, the arc construction, *reconstructed* (no coordinate table is known);
 * ``60n`` — Chinese 60N rail head, ``60N.txt``, upright (mounted with the track's cant);
-* ``60d`` — Chinese 60D rail head, ``60D.txt``, drawn canted 1:40: turned upright and mirrored.
+* ``60d`` — Chinese 60D rail head, ``60D.txt``, drawn canted 1:40: turned upright and mirrored;
+* ``s1002`` — S1002 wheel, built from its sections A-H (EN 13715 Annex C; :mod:`kernels.en_profiles`);
+* ``uic60`` — 60E1 (UIC60) rail head, built from its R300/R80/R13 arcs (EN 13674-1), upright.
 
 Names are case-insensitive. Tables are turned into the workbench's coordinates (x negative toward
 the flange / gauge face, h toward the other body: h = z for the wheels, h = -z for the rails) and
@@ -39,7 +42,7 @@ class Shipped:
     kind: str                      # "wheel" or "rail"
     label: str                     # what the profile is, in words
     source: str                    # where its geometry comes from
-    construction: str | None = None  # key in kernels.profiles.BUILTIN_PROFILES
+    construction: str | None = None  # key in kernels.profiles.BUILTIN_PROFILES or kernels.en_profiles.EN_PROFILES
     table: str | None = None       # file in fragility/profiles/data/
     commit: str | None = None
     corrections: tuple = ()        # what the reader does to the table, in words
@@ -85,6 +88,12 @@ SHIPPED = {s.name: s for s in (
             corrections=("turned back by atan(1/40) about the crown: the table is drawn in the canted "
                          "position, the track applies the cant",
                          "mirrored: the table has its gauge face at +x")),
+    Shipped("s1002", "wheel", "S1002 wheel (EN 13715; the Manchester contact benchmark's wheel)",
+            "sections A-H of EN 13715:2006+A1:2010 Annex C (UIC 510-2), checked against the LMB (S1002CN) "
+            f"table ({TABLE_SOURCE}LMB.txt)", construction="s1002", table="LMB.txt", commit=_C2),
+    Shipped("uic60", "rail", "60E1 (UIC60) rail head, upright (mounted with the track's 1:40 cant)",
+            "arc construction from EN 13674-1:2011 60E1 (R300 / R80 / R13, widths 20.456 / 52.053 / 72 mm, "
+            "1:20 sides)", construction="uic60"),
 )}
 
 
@@ -158,11 +167,11 @@ def _circle_centre(x, z):
 @functools.lru_cache(maxsize=None)
 def build(name: str, step_mm: float = 0.1):
     """The profile of a shipped name: analytic for constructions, sampled for tables (cached)."""
-    from kernels import profiles
+    from kernels import en_profiles, profiles
 
     entry = SHIPPED[name]
     if entry.construction:
-        return profiles.BUILTIN_PROFILES[entry.construction]()
+        return {**profiles.BUILTIN_PROFILES, **en_profiles.EN_PROFILES}[entry.construction]()
     x, h = table_points(name)
     return profiles.profile_from_points(name, entry.kind, x, h, step_mm=step_mm,
                                         smoothing_mm=entry.smoothing_mm)
