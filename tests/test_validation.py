@@ -103,7 +103,7 @@ def test_default_plan_fits_the_time_budget_and_covers_the_three_cases():
     assert plan.case_seconds < 400
     cases = case_table(plan, {c: f"/tmp/{c[0]}.AT2" for c in plan.sine_cases})
     counts = cases["group"].value_counts().to_dict()
-    assert counts == {"a": 4, "b": 4 * len(plan.seismic_seeds), "c": 3}
+    assert counts == {"a": 5, "b": 5 * len(plan.seismic_seeds), "c": 3}   # Models 1–4 and Model 5 in a and b
     b = cases[cases["group"] == "b"]
     from fragility.records.io import load_record
 

@@ -8,6 +8,7 @@ Reads as the chain plan → runs → quantities → report:
 * :mod:`~fragility.validation.stiffness` — static contact stiffness at the seed's reference contacts;
 * :mod:`~fragility.validation.metrics` — pure functions from peaks and histories to quantities;
 * :mod:`~fragility.validation.comparison` — computed beside seed, relative gap, explanation;
-* :mod:`~fragility.validation.quantities` — every compared row;
+* :mod:`~fragility.validation.quantities` — every compared row (the seed's Models 1–4);
+* :mod:`~fragility.validation.model5_rows` — Models 1–4 against Model 5, the non-Hertzian reference;
 * :mod:`~fragility.validation.figures`, :mod:`~fragility.validation.report` — the written report.
 """

@@ -1,13 +1,18 @@
 """Figures of the validation report (data prepared here, drawn by :mod:`fragility.report.plots`).
 
-1. ordinary running: K on the tread of WS1 left, Models 1 and 4 (seed Fig. 13c);
-2. El Centro: flange-region δ and F_N of Models 2 and 3 on the wheel that carries the largest
-   flange force (seed Fig. 16b,d);
-3. El Centro: Table 3 indices per model and sample against the limits (seed Table 3);
+1. ordinary running: K on the tread of WS1 left, Models 1 and 4 (seed Fig. 13c) and Model 5's
+   equivalent F_N / δ^1.5 (docs/physics.md §13);
+2. El Centro: flange-region δ and F_N of Models 2 and 3 (and Model 5, the non-Hertzian reference)
+   on the wheel that carries the largest flange force (seed Fig. 16b,d);
+3. El Centro: Table 3 indices per model and sample against the limits (seed Table 3; Model 5 has
+   no seed bar);
 4. the sine cases: ground displacement and the vertical / lateral force of the most loaded wheel
    (seed Figs. 20–22);
 5. El Centro: the contact state of the leading wheelset's wheel at Model 2's largest flange-region
    force — profiles, patch and the vertical gap ΔZ along the wheel that forms the zones (seed Fig. 15).
+
+A figure draws the models that were run (``fragility validate --models``), each in its colour of
+:data:`fragility.report.plots.MODEL_COLORS`.
 """
 
 from __future__ import annotations
@@ -26,18 +31,22 @@ def _ids(table, group, model=None, seed=None):
     return list(table.loc[sel, "case_id"])
 
 
+def _models(table, group) -> list[int]:
+    return sorted(int(m) for m in table.loc[table["group"] == group, "model"].unique())
+
+
 def stiffness_figure(runs):
     from fragility.report.plots import new_figure, plot_histories
 
     fig, axes = new_figure("case_lift")
     series = {}
-    for m in (1, 4):
+    for m in [m for m in (1, 4, 5) if m in _models(runs.table, "a")]:
         for cid in _ids(runs.table, "a", m):
             h = runs.histories[cid]
             k = h["k_z1_w1l"].to_numpy() / 1e10
             series[m] = (h["t"].to_numpy(), np.where(h["fn_z1_w1l"].to_numpy() > 0, k, np.nan))
     plot_histories(axes[0, 0], series, "K tread (1e10 N/m^1.5)",
-                   "ordinary running, WS1 left: seed 11.52 (Model 1) and 9.20 (Model 4)")
+                   "ordinary running, WS1 left: seed 11.52 (Model 1) and 9.20 (Model 4); Model 5: F_N / δ^1.5")
     return fig
 
 
@@ -45,8 +54,10 @@ def flange_figure(runs):
     from fragility.report.plots import new_figure, plot_histories
 
     t, h = runs.table, runs.histories
+    run = _models(t, "b")
+    drawn = [m for m in (2, 3, 5) if m in run] or run
     best, best_fn = None, -1.0
-    for cid in _ids(t, "b", 2):
+    for cid in _ids(t, "b", drawn[0]) if drawn else ():
         cols = metrics.zone_columns("fn", 2)
         v = h[cid][cols].to_numpy()
         if v.max() > best_fn:
@@ -58,7 +69,7 @@ def flange_figure(runs):
     cid2, wheel = best
     seed = int(t.loc[t["case_id"] == cid2, "irregularity_seed"].iloc[0])
     d, f = {}, {}
-    for m in (2, 3):
+    for m in drawn:
         for cid in _ids(t, "b", m, seed):
             hh = h[cid]
             d[m] = (hh["t"].to_numpy(), hh[f"delta_z2_{wheel}"].to_numpy() * 1e3)
@@ -74,15 +85,19 @@ def table3_figure(runs, limits: dict):
     from fragility.validation.seed_values import INDEX_LABELS, TABLE3
 
     b = runs.table[runs.table["group"] == "b"]
+    models = _models(runs.table, "b")
     fig, axes = new_figure("wheel_forces", 1, 3)
     for ax, col in zip(axes[0], TABLE3):
-        for m in (1, 2, 3, 4):
+        for m in models:
             v = b.loc[b["model"] == m, col].to_numpy(float)
             ax.plot(np.full(v.size, m), v, "o", color=model_color(m), alpha=0.7)
-            ax.plot([m - 0.3, m + 0.3], [TABLE3[col][m]] * 2, "k-", lw=2)
+            if m in TABLE3[col]:
+                ax.plot([m - 0.3, m + 0.3], [TABLE3[col][m]] * 2, "k-", lw=2)
         ax.axhline(limits[col], color="r", ls="--", lw=1, label=f"limit {limits[col]:g}")
-        ax.set_xticks([1, 2, 3, 4], [f"M{m}" for m in (1, 2, 3, 4)])
-        ax.set_title(f"{INDEX_LABELS[col]}: dots = samples, bar = seed", fontsize=9)
+        ax.set_xticks(models, [f"M{m}" for m in models])
+        ax.set_xlim(min(models, default=1) - 0.6, max(models, default=4) + 0.6)
+        ax.set_title(f"{INDEX_LABELS[col]}: dots = samples, bar = seed"
+                     + ("\n(Model 5: no published value)" if 5 in models else ""), fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return fig
@@ -126,7 +141,8 @@ def flange_state_figure(runs, tables):
 
     t, h = runs.table, runs.histories
     best = None
-    for cid in _ids(t, "b", 2):
+    source = 2 if 2 in _models(t, "b") else min([m for m in _models(t, "b") if m != 5], default=2)
+    for cid in _ids(t, "b", source):
         for side, wheel in enumerate(("w1l", "w1r")):
             fn = h[cid][f"fn_z2_{wheel}"].to_numpy()
             if len(fn) and (best is None or fn.max() > best[0]):
@@ -146,8 +162,10 @@ def flange_state_figure(runs, tables):
     snap = {"model": 2, "sigma": sigma, "rail_y": 1e3 * rail_y, "rail_z": 1e3 * rail_z, "wheel_y": 1e3 * wheel_y,
             "wheel_z": 1e3 * wheel_z, "patches": patches, "ylim": (centre - 45.0, centre + 45.0), "zlim": (-35.0, 12.0)}
     seed = int(t.loc[t["case_id"] == cid, "irregularity_seed"].iloc[0])
-    plot_contact_snapshot(axes[0, 0], snap, f"El Centro 0.3 g, sample {seed}, Model 2, wheel {wheel}, "
-                                            f"t = {float(row['t']):.3f} s: the largest flange-region F_N")
+    plot_contact_snapshot(axes[0, 0], snap, f"El Centro 0.3 g, sample {seed}, Model 2 on Model {source}'s pose, "
+                                            f"wheel {wheel}, t = {float(row['t']):.3f} s: the largest flange-region F_N"
+                          if source != 2 else f"El Centro 0.3 g, sample {seed}, Model 2, wheel {wheel}, "
+                                              f"t = {float(row['t']):.3f} s: the largest flange-region F_N")
     xw, gap = contact_numpy.vertical_gaps(tables, state, side)
     ok = np.isfinite(gap)
     ax = axes[0, 1]

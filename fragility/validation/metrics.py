@@ -53,6 +53,8 @@ def delta_ranges(table: pd.DataFrame, pairs=((1, 2), (2, 3), (3, 4))) -> dict:
     """
     from fragility.stats.compare import relative_differences
 
+    if not pairs:
+        return {}
     results = table.assign(irregularity_sample=table["irregularity_seed"], im_name="pga_g",
                            im=0.0, diverged=table["diverged"].astype(bool))
     rel = relative_differences(results, pairs=pairs, columns=wheel_force_columns())

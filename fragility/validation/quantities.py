@@ -4,10 +4,15 @@
 (static stiffness, simulated stiffness, flange region of Models 2 and 3, Δ ranges, Table 3,
 verdicts, findings, Nishimura cases) and the per-sample details the report prints. Each gap over
 20 % carries a sentence saying why; the sentences that depend on the run quote its numbers.
+
+The seed rows see the seed's Models 1–4 only (:func:`seed_view`; Model 5, which the seed does not
+have, is compared in :mod:`fragility.validation.model5_rows`). A row about a model that was not run
+(``fragility validate --models``) is left out.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,34 +36,51 @@ def _median(values) -> float:
     return float(np.median(values)) if len(values) else float("nan")
 
 
+def seed_view(runs):
+    """``runs`` with the seed's Models 1–4 only (histories shared): what every seed row is computed from."""
+    return dataclasses.replace(runs, table=runs.table[runs.table["model"].isin(sv.VERDICTS)].reset_index(drop=True))
+
+
+def models_run(runs) -> set:
+    """The models of cases a and b (``fragility validate --models``)."""
+    t = runs.table
+    return set(t.loc[t["group"].isin(["a", "b"]), "model"].astype(int))
+
+
+def _keep(rows_by_models, runs) -> list:
+    """The rows whose models were all run: ``rows_by_models`` holds (models, row or a function making it)."""
+    run = models_run(runs)
+    return [row() if callable(row) else row for needed, row in rows_by_models if set(needed) <= run]
+
+
 def simulated_stiffness_rows(runs) -> list:
     t, h = runs.table, runs.histories
     k1 = metrics.active_stiffness(h, _ids(t, "a", 1), 1, wheels=("w1l",))
     k4 = metrics.active_stiffness(h, _ids(t, "a", 4), 1, wheels=("w1l",))
     k4f = metrics.active_stiffness(h, _ids(t, "b", 4), 2)
     n_f = len(k4f)
-    return [
-        compare("stiffness (simulated)", "K tread, Model 1, ordinary running, WS1 left (median)", _median(k1), 11.52e10,
+    return _keep([
+        ((1,), compare("stiffness (simulated)", "K tread, Model 1, ordinary running, WS1 left (median)", _median(k1), 11.52e10,
                 "N/m^1.5", "§4.1, Fig. 13c",
                 note="Empirical K at the simulated rolling radius (R ≈ 0.43 m); the seed's 11.52e10 implies "
-                     "R ≈ 0.46 m in seed Eq. 7."),
-        compare("stiffness (simulated)", "K tread, Model 4, ordinary running, WS1 left (median)", _median(k4), 9.20e10,
+                     "R ≈ 0.46 m in seed Eq. 7.")),
+        ((4,), compare("stiffness (simulated)", "K tread, Model 4, ordinary running, WS1 left (median)", _median(k4), 9.20e10,
                 "N/m^1.5", "§4.1, Fig. 13c",
                 why_gap="The tread contact moves between the 1:40 line (9.1e10) and the R450 arc (1.20e11 with "
                         "signed curvature), K following the patch-averaged curvature between them; the median "
                         "weighs how long it sits on each.",
-                note="The contact stays mostly on the 1:40 line on the R300 crown, as in the seed."),
-        compare("stiffness (simulated)", "K flange region, Model 4, El Centro (median while in contact)",
+                note="The contact stays mostly on the 1:40 line on the R300 crown, as in the seed.")),
+        ((4,), compare("stiffness (simulated)", "K flange region, Model 4, El Centro (median while in contact)",
                 _median(k4f) if n_f else None, 5.13e10, "N/m^1.5", "§4.2.1, Fig. 17b",
                 why_gap="Signed curvatures (concave R14 root on the convex R13 corner) give 8.1–8.6e10 at a 30° "
                         "contact angle; the seed's 5.13e10 comes from reading the R14 arc as convex "
                         "(docs/physics.md 'Read first'). Part of the flange-region contacts here lie on the R90 throat "
                         "against R80 (about 1.14e11).",
-                note="" if n_f else "No flange-region contact under Model 4 in this run."),
-    ]
+                note="" if n_f else "No flange-region contact under Model 4 in this run.")),
+    ], runs)
 
 
-def flange_region_rows(runs) -> tuple[list, list]:
+def flange_region_rows(runs) -> list:
     t, h = runs.table, runs.histories
     m2 = metrics.flange_region_maxima(h, _ids(t, "b", 2))
     m3 = metrics.flange_region_maxima(h, _ids(t, "b", 3))
@@ -70,34 +92,47 @@ def flange_region_rows(runs) -> tuple[list, list]:
             "compressions differ by 1/cos²θ ≤ 1.5 (seed Eqs. 3–4); the seed's ratio 2.24 corresponds to θ ≈ 48°.")
     why = geom.format(seed_fn=sv.FLANGE_REGION["fn_m2_kN"], fn=m2["fn_kN"])
     w = sv.FLANGE_REGION_WHERE
-    rows = [
-        compare("flange region", "max δ flange region, Model 2", m2["delta_mm"], sv.FLANGE_REGION["delta_m2_mm"], "mm",
-                w, why_gap=why),
-        compare("flange region", "max δ flange region, Model 3", m3["delta_mm"], sv.FLANGE_REGION["delta_m3_mm"], "mm",
-                w, why_gap=why),
-        compare("flange region", "δ ratio Model 2 / Model 3", ratio(m2["delta_mm"], m3["delta_mm"]),
-                sv.FLANGE_REGION["delta_ratio"], "-", w, why_gap=why),
-        compare("flange region", "max F_N flange region, Model 2", m2["fn_kN"], sv.FLANGE_REGION["fn_m2_kN"], "kN", w,
-                why_gap=why),
-        compare("flange region", "max F_N flange region, Model 3", m3["fn_kN"], sv.FLANGE_REGION["fn_m3_kN"], "kN", w,
-                why_gap=why),
-        compare("flange region", "F_N ratio Model 2 / Model 3", ratio(m2["fn_kN"], m3["fn_kN"]),
-                sv.FLANGE_REGION["fn_ratio"], "-", w, why_gap=why),
-    ]
+    rows = _keep([
+        ((2,), compare("flange region", "max δ flange region, Model 2", m2["delta_mm"], sv.FLANGE_REGION["delta_m2_mm"],
+                       "mm", w, why_gap=why)),
+        ((3,), compare("flange region", "max δ flange region, Model 3", m3["delta_mm"], sv.FLANGE_REGION["delta_m3_mm"],
+                       "mm", w, why_gap=why)),
+        ((2, 3), compare("flange region", "δ ratio Model 2 / Model 3", ratio(m2["delta_mm"], m3["delta_mm"]),
+                         sv.FLANGE_REGION["delta_ratio"], "-", w, why_gap=why)),
+        ((2,), compare("flange region", "max F_N flange region, Model 2", m2["fn_kN"], sv.FLANGE_REGION["fn_m2_kN"],
+                       "kN", w, why_gap=why)),
+        ((3,), compare("flange region", "max F_N flange region, Model 3", m3["fn_kN"], sv.FLANGE_REGION["fn_m3_kN"],
+                       "kN", w, why_gap=why)),
+        ((2, 3), compare("flange region", "F_N ratio Model 2 / Model 3", ratio(m2["fn_kN"], m3["fn_kN"]),
+                         sv.FLANGE_REGION["fn_ratio"], "-", w, why_gap=why)),
+    ], runs)
+    return rows
+
+
+def flange_region_per_sample(runs, models=(1, 2, 3, 4, 5)) -> list:
+    """Case b's flange-region maxima (δ mm, F_N kN) per irregularity sample and model run."""
+    t, h = runs.table, runs.histories
     per_sample = []
     for seed in sorted(t.loc[t["group"] == "b", "irregularity_seed"].unique()):
         row = {"irregularity_seed": int(seed)}
-        for m in (1, 2, 3, 4):
+        for m in models:
             ids = list(t.loc[(t["group"] == "b") & (t["model"] == m) & (t["irregularity_seed"] == seed), "case_id"])
-            mx = metrics.flange_region_maxima(h, ids)
-            row[f"delta_mm_m{m}"], row[f"fn_kN_m{m}"] = mx["delta_mm"], mx["fn_kN"]
+            if ids:
+                mx = metrics.flange_region_maxima(h, ids)
+                row[f"delta_mm_m{m}"], row[f"fn_kN_m{m}"] = mx["delta_mm"], mx["fn_kN"]
         per_sample.append(row)
-    return rows, per_sample
+    return per_sample
+
+
+def _pair(key: str) -> tuple[int, int]:
+    """"Delta23" -> (2, 3)."""
+    return int(key[-2]), int(key[-1])
 
 
 def delta_range_rows(runs) -> tuple[list, dict]:
     b = runs.table[runs.table["group"] == "b"]
-    got = metrics.delta_ranges(b)
+    run = models_run(runs)
+    got = metrics.delta_ranges(b, pairs=tuple(_pair(k) for k in sv.DELTA_RANGES if set(_pair(k)) <= run))
     n = b["irregularity_seed"].nunique()
     spike = _model4_spike(runs)
     reasons = {
@@ -113,6 +148,8 @@ def delta_range_rows(runs) -> tuple[list, dict]:
     }
     rows = []
     for key, (lo_s, hi_s) in sv.DELTA_RANGES.items():
+        if not set(_pair(key)) <= run:
+            continue
         lo, hi = got.get(key, (None, None))
         why = reasons[key] + " " + SAMPLE_NOTE.format(n=n)
         rows.append(compare("Δ ranges", f"{key} min (max Fz, Fy of all wheels)", lo, lo_s, "-", sv.DELTA_RANGES_WHERE,
@@ -147,6 +184,8 @@ def table3_rows(runs, limits: dict) -> tuple[list, object, object]:
     for col, per_model in sv.TABLE3.items():
         label = sv.INDEX_LABELS[col]
         for m, seed in per_model.items():
+            if m not in t3.index:
+                continue
             med = float(t3.loc[m, ("median", col)])
             lo, hi = float(t3.loc[m, ("min", col)]), float(t3.loc[m, ("max", col)])
             if col == "max_dpp" and m == 4 and med >= 0.999 and spike:
@@ -163,7 +202,9 @@ def table3_rows(runs, limits: dict) -> tuple[list, object, object]:
             rows.append(compare("Table 3", f"{label}, Model {m} (median of {n} samples; range {lo:.3g}–{hi:.3g})",
                                 med, seed, "kN" if col.endswith("kN") else "-", sv.TABLE3_WHERE, why_gap=why))
     for (delta, col), seed in sv.TABLE3_DELTAS.items():
-        a, bb = int(delta[-2]), int(delta[-1])
+        a, bb = _pair(delta)
+        if a not in t3.index or bb not in t3.index:
+            continue
         ra, rb = float(t3.loc[a, ("median", col)]), float(t3.loc[bb, ("median", col)])
         value = (ra - rb) / rb if rb else None
         rows.append(compare("Table 3", f"{delta} of {sv.INDEX_LABELS[col]} (medians)", value, seed, "-", "§4.2.2",
@@ -201,7 +242,8 @@ def two_point_analysis(runs, vehicle: dict) -> dict:
     """Case b's recorded flange poses replayed (:mod:`fragility.validation.flange_replay`): how close
     they came to two zones, the two-zone map, and Models 2–4 on identical poses."""
     tables = flange_replay.replay_tables(vehicle)
-    b = runs.table[runs.table["group"] == "b"]
+    b = seed_view(runs).table
+    b = b[b["group"] == "b"]
     margins = flange_replay.flange_instant_margins(tables, runs.histories, b)
     zone_map = flange_replay.two_zone_map(tables)
     per_model = (margins.groupby("model").agg(instants=("zones", "size"), max_zones=("zones", "max"),
@@ -234,8 +276,14 @@ def _identical_state_summary(same) -> dict:
             "share_delta34_below_delta23": float((d34 < d23).mean())}
 
 
-def _two_point_note(two: dict | None) -> str:
-    text = "NOT reproduced: no wheel has two contacts at once."
+def _two_point_note(two: dict | None, max_contacts: dict) -> str:
+    """Why the seed's two-point contact is not reproduced; ``max_contacts``: model -> the largest
+    number of contacts any wheel of its cases held at once."""
+    multi = [m for m in sorted(max_contacts) if max_contacts[m] >= 2]
+    text = ("NOT reproduced: no wheel has two contacts at once." if not multi else
+            f"NOT reproduced: two contacts at once occur under Model{'s' if len(multi) > 1 else ''} "
+            f"{', '.join(map(str, multi))} only, on some wheel at some instant, not under every model of the "
+            "segment search (seed: Models 2–4 during flange contact).")
     if two is None or not two["summary"]["flange_instants"]:
         return text
     s = two["summary"]
@@ -276,29 +324,38 @@ def findings_rows(runs, two: dict | None = None) -> list:
     :func:`two_point_analysis`, quoted where two-point contact is not reproduced."""
     t, h = runs.table, runs.histories
     b = t[t["group"] == "b"]
-    mc = {int(m): int(b.loc[b["model"] == m, "max_contacts"].max()) for m in (1, 2, 3, 4)}
+    if not len(b):
+        return []
+    mc = {int(m): int(sub["max_contacts"].max()) for m, sub in b.groupby("model")}
     fn = {m: metrics.flange_region_maxima(h, _ids(t, "b", m))["fn_kN"] for m in (2, 3)}
     cols = metrics.wheel_force_columns()
-    ranges = metrics.delta_ranges(b)
+    run = models_run(runs)
+    ranges = metrics.delta_ranges(b, pairs=tuple(_pair(k) for k in sv.DELTA_RANGES if set(_pair(k)) <= run))
     spike = _model4_spike(runs)
     def spread(key):
         return max(abs(v) for v in ranges.get(key, (math.nan,)))
 
-    return [
-        compare("findings", "max contacts per wheel, Models 1/2/3/4", "/".join(str(mc[m]) for m in (1, 2, 3, 4)),
-                "1 / ≥2 / ≥2 / ≥2 (two-point contact under Model 2 at 3.80 s)", "-", "§4.2.1, Fig. 15",
-                note="reproduced." if mc[1] == 1 and min(mc[2], mc[3], mc[4]) >= 2 else _two_point_note(two)),
-        compare("findings", "max flange-region F_N, Model 2 vs Model 3 (kN)", f"{fn[2]:.1f} vs {fn[3]:.1f}",
-                "297.72 vs 87.02 (Model 2 larger)", "kN", "§4.2.1, Fig. 16d",
-                note=_compression_note(fn, two)),
-        compare("findings", "largest |Δ34| vs largest |Δ23| over wheel forces", f"{spread('Delta34'):.3f} vs "
-                f"{spread('Delta23'):.3f}", "0.2355 vs 3.395 (Δ34 much smaller)", "-", "§4.2.1, Fig. 18",
-                note=("reproduced." if spread("Delta34") < 0.5 * spread("Delta23") else
-                      "NOT reproduced: " + ("Model 4's single-step vertical force spikes (1:40/R450 junction) make Δ34 "
-                                            "on Fz large, while " if spike else "")
-                      + f"Models 2 and 3 differ little without hard flange contact ({len(cols)} maxima per case).")
-                + _stiffness_note(two)),
-    ]
+    def contacts():
+        return compare("findings", "max contacts per wheel, Models 1/2/3/4", "/".join(str(mc[m]) for m in (1, 2, 3, 4)),
+                       "1 / ≥2 / ≥2 / ≥2 (two-point contact under Model 2 at 3.80 s)", "-", "§4.2.1, Fig. 15",
+                       note="reproduced." if mc[1] == 1 and min(mc[2], mc[3], mc[4]) >= 2 else _two_point_note(two, mc))
+
+    def flange_force():
+        return compare("findings", "max flange-region F_N, Model 2 vs Model 3 (kN)", f"{fn[2]:.1f} vs {fn[3]:.1f}",
+                       "297.72 vs 87.02 (Model 2 larger)", "kN", "§4.2.1, Fig. 16d", note=_compression_note(fn, two))
+
+    def spreads():
+        return compare(
+            "findings", "largest |Δ34| vs largest |Δ23| over wheel forces",
+            f"{spread('Delta34'):.3f} vs {spread('Delta23'):.3f}", "0.2355 vs 3.395 (Δ34 much smaller)", "-",
+            "§4.2.1, Fig. 18",
+            note=("reproduced." if spread("Delta34") < 0.5 * spread("Delta23") else
+                  "NOT reproduced: " + ("Model 4's single-step vertical force spikes (1:40/R450 junction) make Δ34 "
+                                        "on Fz large, while " if spike else "")
+                  + f"Models 2 and 3 differ little without hard flange contact ({len(cols)} maxima per case).")
+            + _stiffness_note(two))
+
+    return _keep([((1, 2, 3, 4), contacts), ((2, 3), flange_force), ((2, 3, 4), spreads)], runs)
 
 
 def _stiffness_note(two: dict | None) -> str:
@@ -314,10 +371,14 @@ def _stiffness_note(two: dict | None) -> str:
 
 def ordinary_rows(runs) -> list:
     a = runs.table[runs.table["group"] == "a"]
+    if a["model"].nunique() < 2:
+        return []
+    models = sorted(a["model"].astype(int).unique())
+    over = "Models 1–4" if models == [1, 2, 3, 4] else "Models " + ", ".join(map(str, models))
     s = metrics.force_spread(a, "max_fz_kN")
     s_y = metrics.force_spread(a, "max_fy_kN")
     return [
-        compare("ordinary running", "spread of max Fz over Models 1–4", s, "good agreement (Fig. 13a)", "-",
+        compare("ordinary running", f"spread of max Fz over {over}", s, "good agreement (Fig. 13a)", "-",
                 "§4.1, Fig. 13a", note=("agrees: within 5 %." if s < 0.05 else
                                         "larger than 'good agreement': Model 4's peak Fz stands out; its "
                                         "signed-curvature tread K rises from 9.1e10 to 1.20e11 N/m^1.5 as the "
@@ -325,7 +386,7 @@ def ordinary_rows(runs) -> list:
                                         "models do not have." if a.loc[a["model"] == 4,
                                         "max_fz_kN"].max() >= a["max_fz_kN"].max() else
                                         "larger than 'good agreement': the models part in their peak Fz.")),
-        compare("ordinary running", "spread of max Fy over Models 1–4", s_y, "good agreement (Fig. 13b)", "-",
+        compare("ordinary running", f"spread of max Fy over {over}", s_y, "good agreement (Fig. 13b)", "-",
                 "§4.1, Fig. 13b", note="agrees: within 10 %." if s_y < 0.10 else
                 "the tread stiffness of Model 4 (9.1e10 vs 1.14e11) changes the creep-force peaks."),
     ]
@@ -363,13 +424,16 @@ def nishimura_rows(runs, vehicle: dict) -> tuple[list, list]:
 
 
 def compared_quantities(runs, limits: dict, vehicle: dict, static_rows) -> dict:
-    """Every comparison row and the details the report prints (see module docstring)."""
-    flange, per_sample = flange_region_rows(runs)
-    deltas, delta_values = delta_range_rows(runs)
-    t3_rows, t3, ver = table3_rows(runs, limits)
-    nish, sine = nishimura_rows(runs, vehicle)
-    two = two_point_analysis(runs, vehicle) if (runs.table["group"] == "b").any() else None
-    rows = (list(static_rows) + simulated_stiffness_rows(runs) + ordinary_rows(runs) + flange + deltas + t3_rows
-            + findings_rows(runs, two) + nish)
-    return {"rows": rows, "flange_per_sample": per_sample, "delta_ranges": delta_values, "table3": t3,
-            "verdicts": ver, "sine_cases": sine, "two_point": two}
+    """Every comparison row and the details the report prints (see module docstring): the seed rows
+    (``rows``, Models 1–4) and Models 1–4 against Model 5 (``model5_rows``)."""
+    from fragility.validation.model5_rows import reference_rows
+
+    seed = seed_view(runs)
+    deltas, delta_values = delta_range_rows(seed)
+    t3_rows, t3, ver = table3_rows(seed, limits)
+    nish, sine = nishimura_rows(seed, vehicle)
+    two = two_point_analysis(seed, vehicle) if (seed.table["group"] == "b").any() else None
+    rows = (list(static_rows) + simulated_stiffness_rows(seed) + ordinary_rows(seed) + flange_region_rows(seed)
+            + deltas + t3_rows + findings_rows(seed, two) + nish)
+    return {"rows": rows, "model5_rows": reference_rows(runs), "flange_per_sample": flange_region_per_sample(runs),
+            "delta_ranges": delta_values, "table3": t3, "verdicts": ver, "sine_cases": sine, "two_point": two}

@@ -5,8 +5,9 @@ compared quantity (:mod:`fragility.validation.quantities`) and writes, into a te
 moved into place at the end (nothing half-written on error):
 
 * ``validation.md`` — each computed quantity beside the seed's, the gap, and why where it is > 20 %;
-* ``validation.json`` — the same rows and the run's details;
-* ``comparison.csv`` — the rows as a table;
+  then Models 1–4 against Model 5, the non-Hertzian reference (:mod:`fragility.validation.model5_rows`);
+* ``validation.json`` — the same rows (``quantities``, ``model5_reference``) and the run's details;
+* ``comparison.csv`` — the rows as a table (column ``reference``: seed paper or Model 5);
 * ``fig_*.png`` — the figures of :mod:`fragility.validation.figures`.
 """
 
@@ -26,6 +27,7 @@ from fragility.validation.comparison import (
     to_frame,
     to_markdown,
 )
+from fragility.validation import model5_rows
 from fragility.validation.runs import ValidationPlan, run_validation
 
 DEFAULT_OUT = Path("reports") / "validation"
@@ -65,19 +67,21 @@ def _markdown(result: dict, plan: ValidationPlan, files: list[str]) -> str:
     rows = result["rows"]
     n_large = sum(r.large_gap for r in rows)
     groups = list(dict.fromkeys(r.group for r in rows))
+    models = _models_text(plan)
     parts = [
         "# Validation against the seed paper (§4, §5, Table 3, Figs. 13–18) and Nishimura et al. 2009",
         "",
-        (f"Cases: (a) ordinary running, {plan.speed_kmh:g} km/h, TB/T 3352-2014 irregularities, Models 1–4, "
+        (f"Cases: (a) ordinary running, {plan.speed_kmh:g} km/h, TB/T 3352-2014 irregularities, {models}, "
         f"{plan.ordinary_duration_s:g} s; (b) El Centro 1940 NS scaled to PGA {plan.pga_g:g} g, {plan.speed_kmh:g} km/h, "
-        f"Models 1–4, irregularity samples {', '.join(str(s) for s in plan.seismic_seeds)}, {plan.seismic_duration_s:g} s; "
+        f"{models}, irregularity samples {', '.join(str(s) for s in plan.seismic_seeds)}, {plan.seismic_duration_s:g} s; "
         f"(c) five-cycle lateral sine excitation (one-period cosine ramps, fragility/records/sine.py), Model 4, "
         f"no irregularities, {plan.sine_speed_kmh:g} km/h (a shaking-table vehicle standing still: the standstill "
         f"tangential law, docs/physics.md §7.5). {plan.case_seconds:.0f} simulated case-seconds, dt = {plan.dt_s:g} s, "
         f"wall time {result['wall_s']:.0f} s."),
         "",
         (f"Gap = (computed − seed)/|seed|. {n_large} of {len(rows)} rows differ by more than {GAP_THRESHOLD:.0%}; "
-         "each says why. Seed values that rest on the seed's curvature-sign slip are quoted as printed."),
+         "each says why. Seed values that rest on the seed's curvature-sign slip are quoted as printed. The seed "
+         "rows are Models 1–4 only; Model 5, which the seed does not have, has its own section below."),
         "",
     ]
     for g in groups:
@@ -86,9 +90,30 @@ def _markdown(result: dict, plan: ValidationPlan, files: list[str]) -> str:
               "## Flange-region maxima per sample (case b)", "",
               df_markdown(result["flange_per_sample_frame"].round(4)), ""]
     parts += _two_point_markdown(result["two_point"])
+    parts += model5_rows.to_markdown(result["model5_rows"])
     parts += ["## Figures", ""]
     parts += [f"![{f}]({f})" for f in files if f.endswith(".png")]
     return "\n".join(parts) + "\n"
+
+
+def _models_text(plan: ValidationPlan) -> str:
+    """"Models 1–4 and Model 5 (the non-Hertzian reference)" or the subset run."""
+    seed = [m for m in sorted(plan.models) if m != 5]
+    text = ("Models 1–4" if seed == [1, 2, 3, 4] else
+            ("Model " if len(seed) == 1 else "Models ") + ", ".join(map(str, seed)))
+    if 5 not in plan.models:
+        return text
+    only = "" if plan.model5_seeds is None else f" on samples {', '.join(map(str, plan.model5_seeds))} of case b"
+    return text + f" and Model 5 (the non-Hertzian reference{only})"
+
+
+def _comparison_csv(result: dict):
+    """The seed rows and the Model 5 rows in one table (``reference``: which value the gap is taken against)."""
+    import pandas as pd
+
+    seed = to_frame(result["rows"]).assign(reference="seed paper", model5=None)
+    m5 = model5_rows.to_frame(result["model5_rows"])
+    return pd.concat([seed, m5], ignore_index=True) if len(m5) else seed
 
 
 def _two_point_json(two):
@@ -166,7 +191,7 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
     out = Path(out)
     limits = _limits()
     params = load_model_params(VEHICLE, TRACK)
-    result = compared_quantities(runs, limits, params.vehicle, stiffness_rows())
+    result = compared_quantities(runs, limits, params.vehicle, stiffness_rows(plan.models))
     result["wall_s"] = time.time() - t0
     result["flange_per_sample_frame"] = pd.DataFrame(result["flange_per_sample"])
     lacking = missing_explanations(result["rows"])
@@ -181,13 +206,15 @@ def write_report(runs, plan: ValidationPlan, out: Path, t0: float) -> dict:
                           ("fig_flange_contact_state",
                            figures.flange_state_figure(runs, replay_tables(params.vehicle)))):
             files += [p.name for p in save_figure(fig, tmp / stem, ("png",))]
-        to_frame(result["rows"]).to_csv(tmp / "comparison.csv", index=False)
+        _comparison_csv(result).to_csv(tmp / "comparison.csv", index=False)
         files.append("comparison.csv")
         cases = runs.table.assign(record=runs.table["record"].map(lambda r: Path(str(r)).name))
         summary = {
             "out": str(out), "wall_s": result["wall_s"], "simulation_wall_s": runs.wall_s,
             "case_seconds": plan.case_seconds, "plan": asdict(plan), "gap_threshold": GAP_THRESHOLD,
             "quantities": [r.to_dict() for r in result["rows"]],
+            "model5_reference": {"note": model5_rows.NOTE, "formula": "(M_k - M_5) / M_5",
+                                 "rows": [r.to_dict() for r in result["model5_rows"]]},
             "verdicts": result["verdicts"].to_dict(orient="records"),
             "delta_ranges": result["delta_ranges"], "sine_cases": result["sine_cases"],
             "flange_region_per_sample": result["flange_per_sample"],

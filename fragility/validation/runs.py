@@ -6,6 +6,10 @@ b. El Centro NS scaled to PGA 0.3 g, 300 km/h, Models 1–4, several irregularit
 c. the Nishimura et al. (2009) sine cases of seed §5: five cycles of lateral track excitation,
    Model 4, no irregularities (a shaking-table set-up; :mod:`fragility.records.sine`).
 
+Cases a and b also run Model 5 (Kik–Piotrowski, docs/physics.md §13), the non-Hertzian reference
+that Models 1–4 are measured against beside the seed (:mod:`fragility.validation.model5_rows`);
+``ValidationPlan.models`` picks the models of cases a and b (case c is the seed's Model 4 set-up).
+
 All cases go through :func:`fragility.campaign.simulation.run_cases` in one batch (the kernel runs the
 cases in parallel; shorter cases stop early). The sine records are written as PEER AT2 files into
 a temporary folder, because ``run_cases`` takes record names or record files.
@@ -22,11 +26,28 @@ import pandas as pd
 from fragility.errors import UserInputError
 
 ELCENTRO = "elcentro_1940_ns"
+#: every contact model the simulator has (seed Table 1; 5: docs/physics.md §13)
+ALL_MODELS = (1, 2, 3, 4, 5)
+#: the seed's models, one of which a plan must hold (the seed rows)
+SEED_MODELS = (1, 2, 3, 4)
+
+
+def parse_models(text: str) -> tuple[int, ...]:
+    """``--models``: a comma list among 1–5 holding at least one of the seed's Models 1–4, as a sorted tuple."""
+    parts = [p.strip() for p in str(text).split(",") if p.strip()]
+    bad = [p for p in parts if p not in {str(m) for m in ALL_MODELS}]
+    if bad:
+        raise UserInputError(f"--models: unknown contact model {bad[0]!r} (choose among 1, 2, 3, 4, 5)")
+    models = tuple(sorted({int(p) for p in parts}))
+    if not set(models) & set(SEED_MODELS):
+        raise UserInputError("--models: give at least one of the seed's Models 1-4 (Model 5 is compared against them)")
+    return models
 
 
 @dataclass(frozen=True)
 class ValidationPlan:
-    """What to simulate. The default costs about 240 simulated case-seconds (≈ 4–5 min on 2 cores)."""
+    """What to simulate. The default costs 286 simulated case-seconds, 68 of them Model 5 (README, Validation:
+    about 6 min on 2 cores shared with another job; 218 and under 3 min with ``models=(1, 2, 3, 4)``)."""
 
     speed_kmh: float = 300.0
     pga_g: float = 0.3
@@ -49,12 +70,22 @@ class ValidationPlan:
     threads: int | None = None
     #: which of the cases a, b, c to run (the slow tests run b alone)
     groups: tuple = ("a", "b", "c")
+    #: contact models of cases a and b: the seed's 1–4 and Model 5, the non-Hertzian reference
+    models: tuple = ALL_MODELS
+    #: irregularity samples Model 5 runs in case b (None: every one of ``seismic_seeds``). Model 5
+    #: costs about 2.3 times Model 4 per case-step (README, Performance); the slow tests run it on fewer
+    model5_seeds: tuple | None = None
 
     def validate(self) -> None:
         if not self.groups or not set(self.groups) <= {"a", "b", "c"}:
             raise UserInputError("validation plan: groups must be a non-empty subset of a, b, c")
         if not self.seismic_seeds:
             raise UserInputError("the validation needs at least one irregularity sample")
+        if not set(self.models) <= set(ALL_MODELS) or not set(self.models) & set(SEED_MODELS):
+            raise UserInputError("validation plan: models must lie among 1-5 and hold one of the seed's Models 1-4")
+        m5 = self.model5_seeds
+        if m5 is not None and not (m5 and set(m5) <= set(self.seismic_seeds)):
+            raise UserInputError("validation plan: model5_seeds must be a non-empty subset of seismic_seeds")
         for name in ("speed_kmh", "pga_g", "ordinary_duration_s", "seismic_duration_s", "sine_cycles", "dt_s"):
             if not getattr(self, name) > 0:
                 raise UserInputError(f"validation plan: {name} must be positive")
@@ -63,10 +94,17 @@ class ValidationPlan:
         if self.sine_tail_s < 0 or self.sine_speed_kmh < 0 or self.history_decimation < 1:
             raise UserInputError("validation plan: tail, sine speed and decimation out of range")
 
+    def seismic_runs(self) -> list[tuple[int, int]]:
+        """(irregularity seed, model) of every case-b simulation, seed-major."""
+        m5 = self.seismic_seeds if self.model5_seeds is None else self.model5_seeds
+        return [(int(seed), m) for seed in self.seismic_seeds for m in sorted(self.models) if m != 5 or seed in m5]
+
     @property
     def case_seconds(self) -> float:
-        """Simulated case-seconds of the whole plan (the cost)."""
-        cost = {"a": 4 * self.ordinary_duration_s, "b": 4 * len(self.seismic_seeds) * self.seismic_duration_s,
+        """Simulated case-seconds of the whole plan (the cost; a Model 5 case-second costs about 2.3 of
+        Model 4's)."""
+        cost = {"a": len(self.models) * self.ordinary_duration_s,
+                "b": len(self.seismic_runs()) * self.seismic_duration_s,
                 "c": sum(self.sine_cycles / f + self.sine_tail_s for f, _ in self.sine_cases)}
         return sum(cost[g] for g in self.groups)
 
@@ -88,10 +126,10 @@ def case_table(plan: ValidationPlan, sine_files: dict) -> pd.DataFrame:
     pga = load_record(ELCENTRO).pga_g
     common = {"speed_kmh": plan.speed_kmh}
     rows = [{"group": "a", "model": m, "record": "none", "scale_factor": 0.0, "irregularity_seed": plan.ordinary_seed,
-             "duration_s": plan.ordinary_duration_s, **common} for m in (1, 2, 3, 4)]
+             "duration_s": plan.ordinary_duration_s, **common} for m in sorted(plan.models)]
     rows += [{"group": "b", "model": m, "record": ELCENTRO, "scale_factor": plan.pga_g / pga,
-              "irregularity_seed": int(seed), "duration_s": plan.seismic_duration_s, **common}
-             for seed in plan.seismic_seeds for m in (1, 2, 3, 4)]
+              "irregularity_seed": seed, "duration_s": plan.seismic_duration_s, **common}
+             for seed, m in plan.seismic_runs()]
     rows += [{"group": "c", "model": 4, "record": str(sine_files[(f, amp)]), "scale_factor": 1.0,
               "irregularity_seed": -1, "speed_kmh": plan.sine_speed_kmh,
               "duration_s": plan.sine_cycles / f + plan.sine_tail_s, "freq_hz": f, "amplitude_m": amp,

@@ -34,10 +34,13 @@ def static_stiffness(model: int, y_mm: float, seed_signs: bool = False) -> dict:
             "contact_angle_deg": c["contact_angle_deg"]}
 
 
-def stiffness_rows() -> list:
-    """Comparison rows of the static K values (signed curvatures and, where it matters, seed signs)."""
+def stiffness_rows(models=(1, 2, 3, 4)) -> list:
+    """Comparison rows of the static K values (signed curvatures and, where it matters, seed signs), for the
+    reference contacts of the models among ``models``."""
     rows = []
     for i_seed, model, y_mm in REFERENCE_CONTACTS:
+        if model not in models:
+            continue
         name, seed, unit, where = STIFFNESS[i_seed]
         got = static_stiffness(model, y_mm)
         label = f"{name} [static, y = {y_mm:g} mm: {got['wheel_segment']} on {got['rail_segment']}]"
