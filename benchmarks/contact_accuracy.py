@@ -62,25 +62,28 @@ def case_b(duration_s: float, samples: int):
     return case_table(plan, {})
 
 
-def run_dynamic(cases, wheel_step_mm: float, decimation: int, threads):
-    """One batch of ``cases`` with histories of every case; (results table, histories, wall s)."""
+def run_dynamic(cases, wheel_step_mm: float, decimation: int, threads, search: str = "warm"):
+    """One batch of ``cases`` with histories of every case under the contact search ``search``
+    (fragility.campaign.settings.CONTACT_SEARCHES); (results table, histories, wall s)."""
+    from fragility.campaign.settings import CONTACT_SEARCHES
     from fragility.campaign.simulation import SimulationSettings, run_cases
 
     cols = ["case_id", "model", "record", "scale_factor", "irregularity_seed", "speed_kmh", "duration_s"]
     t0 = time.time()
-    res = run_cases(cases[cols], SimulationSettings(wheel_step_mm=wheel_step_mm, threads=threads),
-                    history_case_ids=list(cases["case_id"]), history_decimation=decimation)
+    settings = SimulationSettings(wheel_step_mm=wheel_step_mm, threads=threads, **CONTACT_SEARCHES[search])
+    res = run_cases(cases[cols], settings, history_case_ids=list(cases["case_id"]), history_decimation=decimation)
     return res.table, res.histories, time.time() - t0
 
 
-def contact_tables(wheel_step_mm: float, fast_scan: bool = True):
+def contact_tables(wheel_step_mm: float, fast_scan: bool = True, coarse_zones: bool = False):
     """Contact tables of the simulator's LMA / CHN60 pair at a wheel step (mm); the spin radius
     is left nominal: the replayed states have no speed, so no creep."""
     from fragility.campaign.params import load_model_params
     from kernels.contact_tables import Assembly, build_tables
 
     r0 = load_model_params().vehicle["nominal_radius_m"]
-    return build_tables(assembly=Assembly(nominal_radius_m=r0), wheel_step_mm=wheel_step_mm, fast_scan=fast_scan)
+    return build_tables(assembly=Assembly(nominal_radius_m=r0), wheel_step_mm=wheel_step_mm, fast_scan=fast_scan,
+                        coarse_zones=coarse_zones)
 
 
 def recorded_poses(histories: dict, cases):
@@ -216,12 +219,21 @@ def replay(histories, cases, step_mm: float, reference_mm: float, check_mm: floa
     t0 = time.time()
     today = solve(contact_tables(step_mm), states, models)
     today_s = time.time() - t0
+    t0 = time.time()
+    fast = solve(contact_tables(step_mm, coarse_zones=True), states, models)
+    fast_s = time.time() - t0
     finer = solve(contact_tables(check_mm), states, models)
     plain = solve(contact_tables(reference_mm, fast_scan=False), states, models)
     same_bits = all(np.array_equal(ref[k], plain[k]) for k in ref)
+    differ = np.zeros(len(states), bool)
+    for k in today:
+        a, b = today[k].reshape(len(states), -1), fast[k].reshape(len(states), -1)
+        differ |= ~np.all((a == b) | (np.isnan(a) & np.isnan(b)), axis=1)
     return {"poses": int(len(states)), "wheels": int(2 * len(states)),
-            "solve_s": {"today": today_s, "reference": ref_s},
+            "solve_s": {"today": today_s, "fast": fast_s, "reference": ref_s},
             "today_vs_reference": contact_errors(ref, today),
+            "fast_vs_reference": contact_errors(ref, fast),
+            "fast_poses_differing_from_scan": int(differ.sum()),
             "reference_vs_finer": contact_errors(finer, ref),
             "reference_fast_equals_plain_scan": bool(same_bits),
             "newton": newton_check(ref_tables, states, models),
@@ -250,20 +262,41 @@ def _fmt(d: dict, scale: float = 1.0) -> str:
     return "  ".join(f"{d[k] * scale:9.3g}" for k in ("median", "p90", "p99", "max")) + f"   n={d['n']}"
 
 
+def _rows(e: dict):
+    """(label, distribution) rows of one contact_errors() result."""
+    for zone, q in e["zones"].items():
+        for name, d in q.items():
+            yield f"{zone:6s} {name}", d
+    yield "wheel  Q_kN", e["wheel_Q_kN"]
+    yield "wheel  P_kN", e["wheel_P_kN"]
+
+
+def print_side_by_side(title: str, left: tuple, right: tuple) -> None:
+    """Two error tables (label, contact_errors() result) of the same rows, side by side."""
+    head = f"{'median':>9s}  {'p90':>9s}  {'p99':>9s}  {'max':>9s}"
+    print(f"-- {title}")
+    print(f"{'':34s}{left[0]:^42s}   | {right[0]:^42s}")
+    print(f"{'':34s}{head}   | {head}")
+    for (label, dl), (_l, dr) in zip(_rows(left[1]), _rows(right[1])):
+        print(f"  {label:32s}{_fmt(dl):42s}   | {_fmt(dr)}")
+    print(f"  {'wheels, another number of contacts':32s}{left[1]['count_mismatches']:>9d} of {left[1]['wheels']:<28d}"
+          f"   | {right[1]['count_mismatches']:>9d} of {right[1]['wheels']}")
+
+
 def print_replay(rep: dict) -> None:
-    """The replay table: today's scan against the reference, and the reference against the finer step."""
+    """The replay table: today's scan and the fast search against the reference, side by side, and
+    the reference against the finer step."""
     print(f"replay: {rep['poses']} recorded poses of the leading wheelset ({rep['wheels']} wheels); solve "
-          f"{rep['solve_s']['today']:.2f} s today, {rep['solve_s']['reference']:.2f} s reference")
-    print(f"{'':34s}{'median':>9s}  {'p90':>9s}  {'p99':>9s}  {'max':>9s}")
-    for label, key in (("today (0.5 mm) vs reference", "today_vs_reference"),
-                       ("reference vs half its step", "reference_vs_finer")):
-        e = rep[key]
-        print(f"-- {label}: wheels with another number of contacts {e['count_mismatches']} of {e['wheels']}")
-        for zone, q in e["zones"].items():
-            for name, d in q.items():
-                print(f"  {zone:6s} {name:26s} {_fmt(d)}")
-        print(f"  wheel  {'Q_kN':26s} {_fmt(e['wheel_Q_kN'])}")
-        print(f"  wheel  {'P_kN':26s} {_fmt(e['wheel_P_kN'])}")
+          f"{rep['solve_s']['today']:.2f} s today (scan), {rep['solve_s']['fast']:.2f} s fast, "
+          f"{rep['solve_s']['reference']:.2f} s reference")
+    print_side_by_side("error against the reference", ("scan (0.5 mm)", rep["today_vs_reference"]),
+                       ("fast (0.5 mm, coarse zones)", rep["fast_vs_reference"]))
+    print(f"  poses where fast and scan differ in any bit: {rep['fast_poses_differing_from_scan']} of {rep['poses']}")
+    e = rep["reference_vs_finer"]
+    print(f"-- reference vs half its step: wheels with another number of contacts {e['count_mismatches']} of "
+          f"{e['wheels']}")
+    for label, d in _rows(e):
+        print(f"  {label:32s}{_fmt(d)}")
     n = rep["newton"]
     print(f"reference fast scan = plain scan (bits): {rep['reference_fast_equals_plain_scan']}; Newton "
           f"{NEWTON_CHECK_ITERATIONS} against the kernels' iterations on {n['poses']} poses ({n['contacts']} "
@@ -276,13 +309,18 @@ def print_replay(rep: dict) -> None:
 
 
 def print_dynamic(dyn: dict) -> None:
-    print(f"dynamic: {dyn['cases']} cases run with today's step ({dyn['wall_s']['today']:.0f} s) and the "
-          f"reference step ({dyn['wall_s']['reference']:.0f} s); case maxima, error of today against the reference")
-    print(f"{'':34s}{'median':>9s}  {'p90':>9s}  {'p99':>9s}  {'max':>9s}")
+    w = dyn["wall_s"]
+    print(f"dynamic: {dyn['cases']} cases run with today's step, scan ({w['today']:.0f} s) and fast "
+          f"({w['fast']:.0f} s), and the reference step ({w['reference']:.0f} s); case maxima, error against "
+          "the reference")
+    head = f"{'median':>9s}  {'p90':>9s}  {'p99':>9s}  {'max':>9s}"
+    print(f"{'':34s}{'scan':^42s}   | {'fast':^42s}")
+    print(f"{'':34s}{head}   | {head}")
     for name in MAXIMA:
-        d = dyn["maxima"][name]
-        print(f"  {name:18s} {d['kind']:13s} {_fmt(d)}")
-    print(f"  cases whose largest number of contacts differs: {dyn['maxima']['max_contacts_differ']}")
+        d, f = dyn["maxima"][name], dyn["maxima_fast"][name]
+        print(f"  {name:18s} {d['kind']:13s}{_fmt(d):42s}   | {_fmt(f)}")
+    print(f"  cases whose largest number of contacts differs: {dyn['maxima']['max_contacts_differ']} (scan), "
+          f"{dyn['maxima_fast']['max_contacts_differ']} (fast)")
 
 
 def main(argv=None) -> int:
@@ -305,16 +343,18 @@ def main(argv=None) -> int:
 
     init_backend("cpu", args.threads)
     cases = case_b(args.duration_s, args.samples)
-    table, histories, wall_today = run_dynamic(cases, args.step_mm, args.decimation, args.threads)
+    table, histories, wall_today = run_dynamic(cases, args.step_mm, args.decimation, args.threads, "warm")
     out = {"date": time.strftime("%Y-%m-%d %H:%M:%S"), "duration_s": args.duration_s, "samples": args.samples,
            "step_mm": args.step_mm, "reference_step_mm": args.reference_step_mm, "check_step_mm": check,
            "decimation": args.decimation,
            "replay": replay(histories, cases, args.step_mm, args.reference_step_mm, check,
                             [float(v) for v in args.k_steps_mm.split(",") if v.strip()])}
     if not args.no_dynamic:
+        fast_table, _h, wall_fast = run_dynamic(cases, args.step_mm, args.decimation, args.threads, "fast")
         ref_table, _h, wall_ref = run_dynamic(cases, args.reference_step_mm, args.decimation, args.threads)
-        out["dynamic"] = {"cases": int(len(cases)), "wall_s": {"today": wall_today, "reference": wall_ref},
-                          "maxima": maxima_errors(ref_table, table)}
+        out["dynamic"] = {"cases": int(len(cases)),
+                          "wall_s": {"today": wall_today, "fast": wall_fast, "reference": wall_ref},
+                          "maxima": maxima_errors(ref_table, table), "maxima_fast": maxima_errors(ref_table, fast_table)}
     if args.json:
         print(json.dumps(out))
         return 0

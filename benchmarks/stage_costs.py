@@ -11,11 +11,15 @@ kept. Stages are switched off through the kernel's ``profile_skip`` constant
 fall freely, so the rows below the first are timings of the remaining stages, not simulations.
 
 The row "full model, Model 5" is the same batch with every case under Model 5 (Kik-Piotrowski
-strips on each zone, docs/physics.md §13) instead of Model 4, warm search: Model 5's cost per
+strips on each zone, docs/physics.md §13) instead of Model 4, default search: Model 5's cost per
 case-step next to Model 4's in one run (``model5_over_model4``).
 
-The first rows time the full model under each contact search (fragility.campaign.settings
-.CONTACT_SEARCHES: warm, the default; scan; plain), which give the same contacts to the bit;
+The full model is timed under each contact search (fragility.campaign.settings.CONTACT_SEARCHES:
+fast, the default, which ranks zone interiors at block ends and finds each zone's deepest sample
+by a climb and a branch and bound; warm; scan; plain: warm, scan and plain give the same contacts
+to the bit, fast gave them too on every pose benchmarks/contact_accuracy.py replays), each row
+with the wheel samples its searches evaluated per wheel and step (``samples_per_search``, the
+search's work counted, which the machine's load does not move);
 ``full_over_contact_off`` is each one's case-step over that of the model with its contact off
 (issue 19's target: at most 2.0). The stage rows run the default search.
 
@@ -53,38 +57,40 @@ def main(argv=None) -> int:
 
     from fragility.bench.worker import BENCH_MODEL, BENCH_PGA_G, BENCH_RECORD, bench_cases
     from fragility.records.io import load_record
-    from fragility.campaign.settings import CONTACT_SEARCHES
+    from fragility.campaign.settings import CONTACT_SEARCHES, DEFAULT_CONTACT_SEARCH
     from fragility.campaign.simulation import SimulationSettings, run_cases
     from kernels.layout import SKIP_CONTACT, SKIP_SUSPENSION, SKIP_TRACK
 
     searches = {name: SimulationSettings(threads=1, **flags) for name, flags in CONTACT_SEARCHES.items()}
-    dt = searches["warm"].dt_s
+    default = DEFAULT_CONTACT_SEARCH
+    dt = searches[default].dt_s
     scale = BENCH_PGA_G / load_record(BENCH_RECORD).pga_g
-    stages = (("full model", 0, "warm"), ("contact off", SKIP_CONTACT, "warm"),
-              ("contact, suspension off", SKIP_CONTACT | SKIP_SUSPENSION, "warm"),
-              ("contact, suspension, track off", SKIP_CONTACT | SKIP_SUSPENSION | SKIP_TRACK, "warm"),
-              ("full model, scan search", 0, "scan"), ("full model, plain search", 0, "plain"),
-              ("full model, Model 5", 0, "warm", 5))
+    stages = ((f"full model ({default} search)", 0, default), ("contact off", SKIP_CONTACT, default),
+              ("contact, suspension off", SKIP_CONTACT | SKIP_SUSPENSION, default),
+              ("contact, suspension, track off", SKIP_CONTACT | SKIP_SUSPENSION | SKIP_TRACK, default))
+    stages += tuple((f"full model, {name} search", 0, name) for name in searches if name != default)
+    stages += (("full model, Model 5", 0, default, 5),)
 
     def cpu_of(n, duration, skip, settings, model):
         c0 = _cpu_s()
         res = run_cases(bench_cases(n, duration, scale, model), settings, sim_overrides={"profile_skip": skip})
         steps = float(res.table["t_stop_s"].sum()) / dt
-        return _cpu_s() - c0, steps
+        samples = sum(res.samples_per_search.values()) / max(len(res.samples_per_search), 1)
+        return _cpu_s() - c0, steps, samples
 
     for settings in searches.values():
         run_cases(bench_cases(4, 2 * dt, scale), settings)      # compile or load, static solve
-    run_cases(bench_cases(4, 2 * dt, scale, 5), searches["warm"])  # Model 5's static solve
+    run_cases(bench_cases(4, 2 * dt, scale, 5), searches[default])  # Model 5's static solve
     rows = []
     for name, skip, search, *model in stages:
         model = model[0] if model else BENCH_MODEL
         best = float("inf")
         for _ in range(args.repeats):
-            c_short, s_short = cpu_of(args.cases, 2 * dt, skip, searches[search], model)
-            c_long, s_long = cpu_of(args.cases, args.duration_s, skip, searches[search], model)
+            c_short, s_short, _n = cpu_of(args.cases, 2 * dt, skip, searches[search], model)
+            c_long, s_long, samples = cpu_of(args.cases, args.duration_s, skip, searches[search], model)
             best = min(best, (c_long - c_short) / (s_long - s_short))
         rows.append({"stages": name, "model": model, "profile_skip": skip, "contact_search": search,
-                     "us_per_case_step": best * 1e6})
+                     "us_per_case_step": best * 1e6, "samples_per_search": samples})
     full = rows[0]["us_per_case_step"]
     off = rows[1]["us_per_case_step"]
     budget_us = CORES / (TARGET_SIM_S_PER_WALL_S / dt) * 1e6
@@ -101,10 +107,11 @@ def main(argv=None) -> int:
         return 0
     print(f"one core, {args.cases} cases x {args.duration_s:g} s (Model 4, El Centro {BENCH_PGA_G:g} g, 300 km/h)")
     for r in rows:
-        print(f"  {r['stages']:32s} {r['us_per_case_step']:7.1f} us per case-step")
+        work = f"   {r['samples_per_search']:6.1f} wheel samples per search" if r["profile_skip"] == 0 else ""
+        print(f"  {r['stages']:32s} {r['us_per_case_step']:7.1f} us per case-step{work}")
     ratios = ", ".join(f"{k} {v:.2f}x" for k, v in out["full_over_contact_off"].items())
     print(f"  full model over contact off, by contact search: {ratios} (target <= 2.0x)")
-    print(f"  Model 5 over Model 4 (full model, warm search): {out['model5_over_model4']:.2f}x")
+    print(f"  Model 5 over Model 4 (full model, {default} search): {out['model5_over_model4']:.2f}x")
     print(f"  -> contact {out['contact_us']:.1f} us ({out['contact_us'] / full:.0%}), suspension "
           f"{out['suspension_us']:.1f} us, track {out['track_us']:.1f} us, integrator and the rest "
           f"{out['rest_us']:.1f} us")

@@ -224,12 +224,13 @@ def wheelset_contact(tf: ti.template(), tin: ti.template(), vp: ti.template(), t
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DY)] = dY
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DZ)] = dZ
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DGAMMA)] = sig * phi_r
-        nc, lam_max, is_warm = wheel_contacts(tf, tin, cout, warm, ic, side, case_in_i[i, CII["model"]], Yw, Zw,
+        nc, lam_max, is_warm, n_scanned = wheel_contacts(tf, tin, cout, warm, ic, side, case_in_i[i, CII["model"]], Yw, Zw,
                                               roll, yaw, V[i, ws + DY], V[i, ws + DZ], V[i, ws + DROLL],
                                               V[i, ws + DYAW], case_in_f[i, CIF["speed_mps"]], dY, dZ, sig * phi_r,
                                               dv_r - h_sc * dphi_r, dw_r, 0)
         case_out[i, CO["contact_searches"]] = case_out[i, CO["contact_searches"]] + 1.0
         case_out[i, CO["warm_searches"]] = case_out[i, CO["warm_searches"]] + is_warm
+        case_out[i, CO["samples_scanned"]] = case_out[i, CO["samples_scanned"]] + n_scanned
         # the tangential law with its relaxation length (Kalker's in steady rolling, valid at standstill)
         wheel_tangential(tf, tin, cout, case_state_f, i, ic, k, side, nc, case_in_f[i, CIF["speed_mps"]],
                          sim[SP["dt_s"]])
@@ -649,4 +650,5 @@ def run_batch(tables, vp: np.ndarray, tp: np.ndarray, cases: dict, records: list
             "t_stop": case_out[:, CO["t_stop_s"]].copy(),
             "max_contacts": case_out[:, CO["max_contacts"]].astype(np.int32), "histories": histories,
             "warm_search_fraction": case_out[:, CO["warm_searches"]] / np.maximum(case_out[:, CO["contact_searches"]], 1),
+            "samples_per_search": case_out[:, CO["samples_scanned"]] / np.maximum(case_out[:, CO["contact_searches"]], 1),
             "final_state": X, "static": static, "n_nodes": n}

@@ -50,9 +50,10 @@ SCAN_MARGIN = 1.0e-2
 SCAN_SAFETY = 1.5
 SCAN_SLACK = 5.0e-6
 FAST_SCAN_MAX_ANGLE = 2.0e-2
-#: warm start of the scan (warm_window): a full scan's window holds the samples whose
-#: local-vertical gap lies above -WARM_WINDOW (m)
-WARM_WINDOW = 5.0e-5
+#: warm start of the scan (warm_window): a full scan's window holds the samples whose trace point
+#: may lie closer than WARM_WINDOW (m) to the rail; a narrower window holds fewer samples but is
+#: renewed by a full scan more often (30 um: 10 % fewer samples per search than 50 or 20 um)
+WARM_WINDOW = 3.0e-5
 #: patch-averaged curvatures (patch_curvature): passes of the patch width / curvature iteration, and
 #: the floor on the averaged B as a fraction of the point value (a patch reaching a conformal
 #: part of the profile pair, B <= 0, is held there instead: Hertz does not describe it)
@@ -60,6 +61,11 @@ PATCH_PASSES = 2
 PATCH_B_FLOOR = 0.25
 #: margin (m) on normal_penetration_bound for the residual of the scan's normal Newton solves
 NORMAL_BOUND_SLACK = 1.0e-12
+#: coarse zones (segment_search): most coarse blocks one zone records (more: the zone is ranked
+#: sample by sample after all); the bound on how far the ranking measure may rise inside a block
+#: above its ends is the gap's (scan_block_bound, its slack SCAN_SLACK replaced by MEASURE_SLACK, m)
+ZONE_BLOCKS = 16
+MEASURE_SLACK = 1.0e-7
 
 
 # ------------------------------------------------------------------------------ profile lookups
@@ -1039,6 +1045,151 @@ def warm_record(warm: ti.template(), i_case, side, near_lo, near_hi, Yw, Zw, phi
         warm[i_case, side, WF["k_last"]] = near_hi
 
 
+#: block_test's verdicts on a block of SCAN_BLOCK samples
+BLOCK_OPEN, BLOCK_CLEAR, BLOCK_INSIDE = 0, 1, 2
+
+
+@ti.func
+def scan_constants(tf: ti.template(), tin: ti.template()):
+    """The table values of the scan's hot loop, loaded once: wheel x0, dx, b0, r0, wheel height and
+    slope offsets, rail sample count, x0, dx, height and slope offsets, rail placement (y0, z0),
+    and the scan's Newton iterations (it only picks each zone's sample: write_contact solves the
+    chosen sample and its neighbours again with NEWTON_VERTICAL / NEWTON_NORMAL)."""
+    return (tf[PF["wheel_x0"]], tf[PF["wheel_dx"]], tf[PF["b0"]], tf[PF["r0"]], tin[PI["w_h"]], tin[PI["w_slope"]],
+            tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]], tin[PI["r_dz"]],
+            tf[PF["rail_y0"]], tf[PF["rail_z0"]], tin[PI["scan_newton_vertical"]], tin[PI["scan_newton_normal"]])
+
+
+@ti.func
+def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coarse, track_near, near_lo, near_hi,
+               sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
+               o_z, o_dz):
+    """The block of wheel samples k .. kb = k + SCAN_BLOCK, whose first sample is (px, pz, f0, in0, t):
+    its far end kb (scan_sample's values, kept by the caller for the next step), the gap's bound
+    on it (scan_block_bound) and the verdict: BLOCK_CLEAR where no sample can touch (the local-
+    vertical gap stays below -SKIP_GAP), BLOCK_INSIDE (with ``coarse``) where every sample
+    penetrates (it stays above 0; the vertical penetration has the gap's sign), else BLOCK_OPEN;
+    with ``track_near`` the warm window [near_lo, near_hi] widened by the samples it may hold."""
+    kb = k + SCAN_BLOCK
+    c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in = scan_sample(tf, kb, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z,
+                                                          o_dz)
+    excess = scan_block_bound(tf, tin, k, t, px, c_px, ti.abs(lz) + ti.abs(sg) + 0.01, lx * lx, r0, wdx, nr, rx0,
+                              rdx, o_dz)
+    top = ti.max(f0 - pz, c_f0 - c_pz) + excess
+    verdict = BLOCK_OPEN
+    if top < -SKIP_GAP:
+        verdict = BLOCK_CLEAR
+        if track_near and clearance_lower_bound(tf, tin, -top, ti.min(px, c_px), ti.max(px, c_px), nr, rx0, rdx,
+                                                o_dz) < WARM_WINDOW:
+            near_lo = ti.min(near_lo, k + 1)
+            near_hi = ti.max(near_hi, kb - 1)
+    elif coarse and in0 == 1 and c_in == 1 and ti.min(f0 - pz, c_f0 - c_pz) - excess > 0.0:
+        verdict = BLOCK_INSIDE
+        if track_near:
+            near_lo = ti.min(near_lo, k)
+            near_hi = ti.max(near_hi, kb - 1)
+    return c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in, excess, verdict, near_lo, near_hi
+
+
+@ti.func
+def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+    """The scan's ranking measure of wheel sample k (vertical penetration for Models 1-2, normal
+    for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate."""
+    t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
+                                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
+    lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
+    metric = -1.0e30
+    if in_v == 1 and lam_v > 0.0:
+        metric = lam_v
+        if model >= 3:
+            metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, False, 0,
+                                   0.0, nr, rx0, rdx, o_z, o_dz, it_n)
+    return metric
+
+
+@ti.func
+def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D,
+               rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+    """From sample k0 (measure m0) of the zone [z_lo, z_hi], step to the deeper neighbour while
+    the measure grows: a local maximum, the start of zone_deepest's bound test. Returns it, its
+    measure and the range of samples ranked on the way."""
+    k = k0
+    m = m0
+    v_lo = ti.max(k0 - 1, z_lo)
+    v_hi = ti.min(k0 + 1, z_hi)
+    ml = -1.0e30
+    mr = -1.0e30
+    if k - 1 >= z_lo:
+        ml = sample_measure(tf, tin, k - 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+    if k + 1 <= z_hi:
+        mr = sample_measure(tf, tin, k + 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+    step = 0
+    if ml > m and ml >= mr:
+        step = -1
+        k = k - 1
+        m = ml
+    elif mr > m:
+        step = 1
+        k = k + 1
+        m = mr
+    while step != 0:
+        kn = k + step
+        mn = -1.0e30
+        if kn >= z_lo and kn <= z_hi:
+            mn = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
+                                r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+            v_lo = ti.min(v_lo, kn)
+            v_hi = ti.max(v_hi, kn)
+        if mn > m:
+            k = kn
+            m = mn
+        else:
+            step = 0
+    return k, m, v_lo, v_hi
+
+
+@ti.func
+def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand, model,
+                 sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
+                 o_z, o_dz, it_v, it_n):
+    """The deepest sample of a zone [z_lo, z_hi] whose coarse blocks were ranked at their ends
+    only (segment_search): cand_k[j], cand_m[j], cand_e[j] (j < n_cand) are each coarse block's
+    first sample, the larger measure of its two ends and the gap's bound on its rise inside
+    (scan_block_bound). A branch and bound: climb from the deepest ranked sample k0 (zone_climb),
+    then rank the inner samples of every block whose ends plus its bound reach above the deepest so
+    far (samples the climb ranked are not ranked again). n_cand > ZONE_BLOCKS (too many blocks to
+    record): every sample of the zone is ranked. Returns the sample, its measure and the number of
+    samples ranked here."""
+    k, m, v_lo, v_hi = zone_climb(tf, tin, k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
+                      b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+    n_ranked = v_hi - v_lo + 1 - 1         # the samples the climb ranked, k0 not counted
+    if n_cand > ZONE_BLOCKS:
+        for kk in range(z_lo, z_hi + 1):
+            n_ranked += 1
+            mk = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                                o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+            if mk > m or (mk == m and kk < k):
+                k = kk
+                m = mk
+    else:
+        for j in range(n_cand):
+            if cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m:
+                for q in range(1, SCAN_BLOCK):
+                    kk = cand_k[j] + q
+                    if kk < v_lo or kk > v_hi:
+                        n_ranked += 1
+                        mk = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
+                                            wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                        if mk > m or (mk == m and kk < k):
+                            k = kk
+                            m = mk
+    return k, m, n_ranked
+
+
 @ti.func
 def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, model, k_from, k_to,
                    fast, prune, track_near, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg):
@@ -1047,104 +1198,118 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
     Zones are runs of penetrating samples; each zone's chosen sample (Models 2-4: the deepest by
     the model's measure; Model 1: one contact, the deepest of all) is parked in
     out[..., "x_wheel"]. With ``fast``, blocks of SCAN_BLOCK samples that provably cannot touch
-    (scan_block_bound) are skipped. Returns the number of zones, the largest vertical
-    penetration over the samples scanned (the wheel-lift measure) and, with ``track_near``, the
-    first and last sample that may lie closer than WARM_WINDOW to the rail (the warm window;
-    first > last: none)."""
+    (scan_block_bound) are skipped; with coarse zones on as well (tables' coarse_zones), blocks
+    that provably lie wholly inside a zone (every local-vertical gap positive, by the same bound)
+    are ranked at their ends only and the zone's deepest sample is climbed to (zone_climb).
+    Returns the number of zones, the largest vertical penetration over the samples scanned (the
+    wheel-lift measure), with ``track_near`` the first and last sample that may lie closer than
+    WARM_WINDOW to the rail (the warm window; first > last: none), and the number of samples
+    evaluated (each sample's trace point once, a coarse block's far end with its test; the
+    samples zone_deepest ranks)."""
     n_found = 0
     in_zone = 0
-    best = -1.0e30
+    best = -1.0e30                 # the current zone's deepest ranked sample, its measure
     best_k = -1
+    z_lo = 0                       # the current zone's first and last sample
+    z_hi = 0
+    z_coarse = 0                   # 1: some of the zone's samples were not ranked
+    # the zone's coarse blocks (zone_deepest): first sample, larger end measure, the gap's bound
+    cand_k = ti.Vector([0] * ZONE_BLOCKS, ti.i32)
+    cand_m = ti.Vector([0.0] * ZONE_BLOCKS, ti.f64)
+    cand_e = ti.Vector([0.0] * ZONE_BLOCKS, ti.f64)
+    n_cand = 0
+    n_scanned = 0                  # scan_sample evaluations (block ends counted once)
+    after_inside = False           # sample k ends the coarse block before it
+    excess = 0.0
+    deepest = -1.0e30              # Model 1: the deepest sample of all zones
+    deepest_k = -1
     lam_max = -1.0e30
     near_lo = k_to
     near_hi = k_from - 1
-    # table values used in the hot loop, loaded once
-    wx0 = tf[PF["wheel_x0"]]
-    wdx = tf[PF["wheel_dx"]]
-    b0 = tf[PF["b0"]]
-    r0 = tf[PF["r0"]]
-    o_h = tin[PI["w_h"]]
-    o_s = tin[PI["w_slope"]]
-    nr = tin[PI["n_rail"]]
-    rx0 = tf[PF["rail_x0"]]
-    rdx = tf[PF["rail_dx"]]
-    o_z = tin[PI["r_z"]]
-    o_dz = tin[PI["r_dz"]]
-    ry0 = tf[PF["rail_y0"]]
-    rz0 = tf[PF["rail_z0"]]
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_z, o_dz, ry0, rz0, it_v, it_n = scan_constants(tf, tin)
     D = 1.0 - lx * lx
-    # Newton iterations of the scan, which only picks each zone's sample (write_contact solves the
-    # chosen sample and its neighbours again with NEWTON_VERTICAL / NEWTON_NORMAL)
-    it_v = tin[PI["scan_newton_vertical"]]
-    it_n = tin[PI["scan_newton_normal"]]
-    coupling = ti.abs(lz) + ti.abs(sg) + 0.01
-    lx2 = lx * lx
+    coarse = fast and tf[PF["coarse_zones"]] > 0.5
     skip_to = k_from
     c_k = -1                       # the sample cached from the last block test
-    c_t = 0.0
-    c_ry = 0.0
-    c_rz = 0.0
-    c_px = 0.0
-    c_pz = 0.0
-    c_f0 = 0.0
-    c_in = 0
-    for k in range(k_from, k_to):
-        if k < skip_to:
-            continue
-        t = c_t
-        rho_y = c_ry
-        rho_z = c_rz
-        px = c_px
-        pz = c_pz
-        f0 = c_f0
-        in0 = c_in
-        if k != c_k:
-            t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                           wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-                                                           o_z, o_dz)
-        kb = k + SCAN_BLOCK
-        if fast and (k - k_from) % SCAN_BLOCK == 0 and kb < k_to:
-            c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in = scan_sample(tf, kb, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ,
-                                                                  cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
-                                                                  nr, rx0, rdx, o_z, o_dz)
-            c_k = kb
-            excess = scan_block_bound(tf, tin, k, t, px, c_px, coupling, lx2, r0, wdx, nr, rx0, rdx, o_dz)
-            top = ti.max(f0 - pz, c_f0 - c_pz) + excess
-            if top < -SKIP_GAP:
-                skip_to = kb
-                if track_near and clearance_lower_bound(tf, tin, -top, ti.min(px, c_px), ti.max(px, c_px),
-                                                        nr, rx0, rdx, o_dz) < WARM_WINDOW:
-                    near_lo = ti.min(near_lo, k + 1)
-                    near_hi = ti.max(near_hi, kb - 1)
-        if track_near and (f0 - pz > -WARM_WINDOW or clearance_lower_bound(tf, tin, pz - f0, px, px, nr, rx0, rdx,
-                                                                             o_dz) < WARM_WINDOW):
-            near_lo = ti.min(near_lo, k)
-            near_hi = ti.max(near_hi, k)
-        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
-        if in_v == 1 and lam_v > lam_max:
-            lam_max = lam_v
-        pen = in_v == 1 and lam_v > 0.0
-        if pen:
-            if in_zone == 0 and model != 1:
-                best = -1.0e30
-                best_k = -1
-            metric = lam_v
-            if model >= 3:
-                metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, prune,
-                                       in_zone, best, nr, rx0, rdx, o_z, o_dz, it_n)
-            if metric > best:
-                best = metric
-                best_k = k
-            in_zone = 1
-        elif in_zone == 1:
+    c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
+    for k in range(k_from, k_to + 1):
+        # k == k_to closes the last zone
+        pen = False
+        inside = False
+        ends_block = after_inside
+        after_inside = False
+        active = k < k_to and k >= skip_to
+        if active:
+            t, rho_y, rho_z, px, pz, f0, in0 = c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in
+            n_scanned += 1
+            if k != c_k:
+                t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
+                                                               sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
+                                                               rdx, o_z, o_dz)
+            if fast and (k - k_from) % SCAN_BLOCK == 0 and k + SCAN_BLOCK < k_to:
+                c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in, excess, cls, near_lo, near_hi = block_test(
+                    tf, tin, k, px, pz, f0, in0, t, coarse, track_near, near_lo, near_hi, sigma, Yw, Zw, lx, ly, lz,
+                    D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
+                c_k = k + SCAN_BLOCK
+                n_scanned += 1
+                if cls != BLOCK_OPEN:
+                    skip_to = c_k
+                inside = cls == BLOCK_INSIDE
+            if track_near and (f0 - pz > -WARM_WINDOW or clearance_lower_bound(tf, tin, pz - f0, px, px, nr, rx0,
+                                                                                 rdx, o_dz) < WARM_WINDOW):
+                near_lo = ti.min(near_lo, k)
+                near_hi = ti.max(near_hi, k)
+            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
+            if in_v == 1 and lam_v > lam_max:
+                lam_max = lam_v
+            pen = in_v == 1 and lam_v > 0.0
+            if pen:
+                if in_zone == 0:
+                    best = -1.0e30
+                    best_k = -1
+                    z_lo = k
+                    z_coarse = 0
+                    n_cand = 0
+                metric = lam_v
+                if model >= 3:
+                    # a coarse block's ends are ranked in full: they bound its inside
+                    metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v,
+                                           prune and not (inside or ends_block), in_zone, best, nr, rx0, rdx, o_z,
+                                           o_dz, it_n)
+                if metric > best:
+                    best = metric
+                    best_k = k
+                if ends_block and n_cand >= 1 and n_cand <= ZONE_BLOCKS:
+                    cand_m[n_cand - 1] = ti.max(cand_m[n_cand - 1], metric)
+                in_zone = 1
+                z_hi = k
+                if inside:
+                    z_hi = k + SCAN_BLOCK - 1
+                    z_coarse = 1
+                    after_inside = True
+                    if n_cand < ZONE_BLOCKS:
+                        cand_k[n_cand] = k
+                        cand_m[n_cand] = metric
+                        cand_e[n_cand] = excess
+                    n_cand += 1
+        if not pen and in_zone == 1 and (active or k == k_to):
+            # the zone ends before sample k
             in_zone = 0
+            if z_coarse == 1:
+                best_k, best, n_more = zone_deepest(tf, tin, best_k, best, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand,
+                                            model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                n_scanned += n_more
             if model != 1 and n_found < MAX_CONTACTS:
                 out[i_case, side, n_found, C["x_wheel"]] = best_k
                 n_found += 1
-    if best_k >= 0 and n_found < MAX_CONTACTS and (model == 1 or in_zone == 1):
-        out[i_case, side, n_found, C["x_wheel"]] = best_k
-        n_found += 1
-    return n_found, lam_max, near_lo, near_hi
+            elif model == 1 and best > deepest:
+                deepest = best
+                deepest_k = best_k
+    if model == 1 and deepest_k >= 0:
+        out[i_case, side, 0, C["x_wheel"]] = deepest_k
+        n_found = 1
+    return n_found, lam_max, near_lo, near_hi, n_scanned
 
 
 @ti.func
@@ -1156,7 +1321,8 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     reads and renews; a record with valid = 0 (all zeros) asks for a full scan.
     Returns (number of contacts written to ``out``, largest vertical penetration over the wheel
     samples lying over the rail — negative: the smallest vertical wheel-rail gap, i.e. wheel lift —,
-    1 where a warm window alone was scanned, else 0).
+    1 where a warm window alone was scanned, else 0, the wheel samples evaluated: segment_search's
+    and the lift measure's).
     """
     sigma = 1.0 - 2.0 * side
     lx = -ti.cos(phi) * ti.sin(psi)
@@ -1186,10 +1352,12 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     n_found = 0
     lam_max = -1.0e30
     searching = 1
+    n_scanned = 0
     while searching == 1:
-        n_found, lam_max, near_lo, near_hi = segment_search(tf, tin, out, i_case, side, model, k_from, k_to, fast,
-                                                            prune, is_warm == 0 and fast, sigma, Yw, Zw, lx, ly,
-                                                            lz, rdY, rdZ, cg, sg)
+        n_found, lam_max, near_lo, near_hi, n_s = segment_search(tf, tin, out, i_case, side, model, k_from, k_to,
+                                                                 fast, prune, is_warm == 0 and fast, sigma, Yw, Zw,
+                                                                 lx, ly, lz, rdY, rdZ, cg, sg)
+        n_scanned += n_s
         searching = 0
         if is_warm == 0:
             warm_record(warm, i_case, side, near_lo, near_hi, Yw, Zw, phi, psi, rdY, rdZ, rdg)
@@ -1205,12 +1373,13 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
                                                cg, sg, wx0, wdx, tf[PF["b0"]], tf[PF["r0"]], tin[PI["w_h"]],
                                                tin[PI["w_slope"]], tf[PF["rail_y0"]], tf[PF["rail_z0"]], nr, rx0,
                                                rdx, tin[PI["r_z"]], tin[PI["r_dz"]], tin[PI["scan_newton_vertical"]])
+        n_scanned += k_hi - k_lo
     # pass 2: refine and evaluate each contact
     for slot in range(n_found):
         k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)
         write_contact(tf, tin, out, i_case, side, slot, k, model, sigma, Yw, Zw,
                       lx, ly, lz, rdY, rdZ, cg, sg, vY, vZ, vphi, vpsi, V, rvY, rvZ, quasi_static_creep)
-    return n_found, lam_max, is_warm
+    return n_found, lam_max, is_warm, n_scanned
 
 
 @ti.func
@@ -1252,7 +1421,7 @@ def _static_contact_kernel(tf: ti.types.ndarray(dtype=ti.f64, ndim=1),
         for side in range(2):
             c = S["rail_l_dy"] + 3 * side      # dY, dZ, d_gamma of this side's rail
             v = S["rail_l_vy"] + 2 * side      # vY, vZ
-            n, _lam_max, _warm = wheel_contacts(tf, tin, out, warm, i_case, side, models[i_case],
+            n, _lam_max, _warm, _scanned = wheel_contacts(tf, tin, out, warm, i_case, side, models[i_case],
                                states[i_case, S["y"]], states[i_case, S["z"]],
                                states[i_case, S["roll"]], states[i_case, S["yaw"]],
                                states[i_case, S["vy"]], states[i_case, S["vz"]],

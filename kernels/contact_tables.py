@@ -85,7 +85,7 @@ FLOAT_SLOTS = (
     "emp_coef", "emp_exp", "seed_signs", "wheel_x0", "wheel_dx", "rail_x0", "rail_dx",
     "hertz_th0", "hertz_dth", "kalker_q0", "kalker_dq", "flange_x", "speed_min", "spin_radius",
     "fast_scan", "patch_curvature", "warm_start", "wheel_slope_max", "wheel_lever_max", "wheel_radius_max",
-    "spin_fade_speed",
+    "spin_fade_speed", "coarse_zones",
 )
 INT_SLOTS = (
     "n_wheel", "n_rail", "n_hertz", "n_kalker",
@@ -213,7 +213,7 @@ def place_rail(rail: profiles.SampledProfile, asm: Assembly) -> tuple[float, flo
 
 def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
                  wheel_step_mm: float = 0.2, rail_step_mm: float = 0.05, fast_scan: bool = True,
-                 warm_start: bool = True) -> ContactTables:
+                 warm_start: bool = True, coarse_zones: bool = False) -> ContactTables:
     """Sample the profiles and pack every table for the kernels.
 
     ``wheel`` and ``rail`` are analytic or sampled profiles (defaults: LMA and CHN60).
@@ -223,6 +223,10 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     ``warm_start`` (with ``fast_scan``, in the batch kernel): scan only the window of wheel samples
     near the contacts of an earlier full scan while a bound on the motion since proves that no
     sample outside it can touch (kernels.contact.warm_window; the same contacts again).
+    ``coarse_zones`` (with ``fast_scan``): inside a zone, blocks of samples that are provably all
+    penetrating are not ranked sample by sample; the zone's deepest sample is found by climbing
+    from its deepest block end (kernels.contact.zone_climb; the same contacts wherever the
+    measure has one maximum per zone; benchmarks/contact_accuracy.py measures it).
     """
     asm = assembly or Assembly()
     wheel = profiles.sample(wheel or profiles.lma_wheel(), wheel_step_mm)
@@ -261,6 +265,7 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     fl[PF["fast_scan"]] = 1.0 if fast_scan else 0.0
     fl[PF["patch_curvature"]] = 1.0 if asm.patch_curvature and not asm.seed_curvature_signs else 0.0
     fl[PF["warm_start"]] = 1.0 if warm_start and fast_scan else 0.0
+    fl[PF["coarse_zones"]] = 1.0 if coarse_zones and fast_scan else 0.0
     # the largest wheel slope, lever (lateral distance from the wheelset centre) and radius of any
     # wheel sample: the constants of the warm start's motion bound (kernels.contact.pose_change_bound)
     fl[PF["wheel_slope_max"]] = float(np.max(np.abs(wheel.slope)))

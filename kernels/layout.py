@@ -144,8 +144,9 @@ CSF = {k: i for i, k in enumerate(CASE_STATE_FLOAT)}
 TANGENTIAL0 = CSF["t_ws1l_0_ux"]
 #: outputs besides peaks and histories (float64; the contact count is a small integer, exact)
 #: contact_searches / warm_searches: wheel contact searches of the case, and those of them that
-#: scanned a warm window only (kernels.contact.warm_window)
-CASE_OUTPUT = ("t_stop_s", "max_contacts", "contact_searches", "warm_searches")
+#: scanned a warm window only (kernels.contact.warm_window); samples_scanned: the wheel samples
+#: they evaluated (kernels.contact.wheel_contacts), a deterministic measure of the search's work
+CASE_OUTPUT = ("t_stop_s", "max_contacts", "contact_searches", "warm_searches", "samples_scanned")
 CO = {k: i for i, k in enumerate(CASE_OUTPUT)}
 STATUS_RUNNING, STATUS_DONE, STATUS_DERAILED, STATUS_DIVERGED = 0, 1, 2, 3
 

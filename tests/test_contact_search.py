@@ -136,18 +136,22 @@ def test_no_contact_when_lifted(tables, taichi_ready):
     assert res["counts"].sum() == 0 and np.all(res["totals"] == 0.0)
 
 
+@pytest.mark.parametrize("coarse_zones", [False, True])
 @pytest.mark.parametrize("wheel_step_mm", [0.2, 0.5])
-def test_block_skipping_scan_finds_the_same_contacts(wheel_step_mm, taichi_ready):
+def test_block_skipping_scan_finds_the_same_contacts(wheel_step_mm, coarse_zones, taichi_ready):
     """The scan's pruning — block skipping (kernels.contact.scan_block_bound: max g <= max(g_a, g_b)
     + h TV(g')/4 on each block of wheel samples) and skipped normal solves
     (kernels.contact.normal_penetration_bound: lam_n <= gap / (u_z - S |u_x|)) — must not change a
     single bit of the result: the same contacts,
     forces and totals as the sample-by-sample scan (build_tables(fast_scan=False)) on 3000 random
     states spanning tread, flange-root and two-point contact, at the 0.2 mm test and 0.5 mm
-    simulator wheel sampling."""
+    simulator wheel sampling. With coarse zones (blocks wholly inside a zone, min g >= min(g_a, g_b)
+    - h TV(g')/4 > 0, ranked at their ends; each zone's deepest sample found by climbing and a
+    branch and bound over its blocks, kernels.contact.zone_deepest) the same again: the bound
+    leaves no block unranked that could hold the deepest sample, on conformal zones too."""
     from kernels.contact_tables import build_tables
 
-    fast = build_tables(wheel_step_mm=wheel_step_mm)
+    fast = build_tables(wheel_step_mm=wheel_step_mm, coarse_zones=coarse_zones)
     plain = build_tables(wheel_step_mm=wheel_step_mm, fast_scan=False)
     st, models = _random_states(plain, 3000, seed=7)
     two = _two_point_state(plain)

@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from fragility.campaign.params import load_model_params, load_simulation_criteria
+from fragility.campaign.settings import CONTACT_SEARCHES
 from fragility.campaign.simulation import SimulationSettings, run_cases
 from fragility.units import G_MPS2
 
@@ -57,7 +58,8 @@ def test_pruned_and_warm_contact_searches_give_the_same_run():
     kernels.contact.segment_search) and the warm start (kernels.contact.warm_window: only the
     window near the last full scan's contacts, while the trace points have provably moved less
     than its margin) leave a seismic run of every model unchanged to the last bit: the maxima
-    equal those of the sample-by-sample, fully converged scan. The warm window must actually
+    equal those of the sample-by-sample, fully converged scan; so does the fast search's coarse
+    ranking of zone interiors (kernels.contact.zone_deepest). The warm window must actually
     carry most searches, or the comparison would prove nothing about it."""
     from fragility.campaign.settings import CONTACT_SEARCHES
 
@@ -65,7 +67,7 @@ def test_pruned_and_warm_contact_searches_give_the_same_run():
     runs = {name: run_cases(cases, SimulationSettings(**flags)) for name, flags in CONTACT_SEARCHES.items()}
     cols = [c for c in runs["plain"].table.columns if c.startswith("max_")]
     assert (runs["plain"].table["max_fz_kN"] > 0).all()
-    for name in ("scan", "warm"):
+    for name in ("scan", "warm", "fast"):
         np.testing.assert_array_equal(runs[name].table[cols].to_numpy(), runs["plain"].table[cols].to_numpy())
     assert min(runs["warm"].warm_search_fraction.values()) > 0.5
     assert max(runs["scan"].warm_search_fraction.values()) == 0.0
@@ -195,21 +197,24 @@ def test_ordinary_running_models_agree_over_six_seconds(seed):
 def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     """Under a 1.5 Hz, 0.36 g lateral sine (33 mm: flange contact, Q/P near 1.5, and a wheel lifted
     over a millimetre) the warm start's fall-backs (a window with no contact, motion beyond its
-    margin) keep every model's run equal to the last bit to that of the scan without it. The
+    margin) keep every model's run equal to the last bit to that of the scan without it, and so
+    do the fast search's coarse zones (ranked at block ends, kernels.contact.zone_deepest). The
     scan itself equals the sample-by-sample one except for the lift of a wheel off its rail,
     the gap left by its one ranking Newton iteration against two (within 1e-12 mm)."""
     t = np.arange(0, 1.0, 0.005)
     path = tmp_path / "sine3g.txt"
     path.write_text("# units: g\n" + "\n".join(f"{a:.4f} {3.0 * np.sin(2 * np.pi * 1.5 * a):.6f}" for a in t))
     cases = _seismic(4).assign(record=str(path), scale_factor=0.12, duration_s=0.6)
-    warm = run_cases(cases, SimulationSettings())
-    scan = run_cases(cases, SimulationSettings(warm_contact_search=False)).table
+    warm = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["warm"]))
+    fast = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["fast"])).table
+    scan = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["scan"])).table
     plain = run_cases(cases, SimulationSettings(fast_contact_scan=False)).table
     cols = [c for c in scan.columns if c.startswith("max_")] + ["t_stop_s"]
     assert warm.table["max_qp"].min() > 1.2 and warm.table["max_wheel_lift_mm"].max() > 1.0
     # the fast motion refreshes the window more often than El Centro does; still a large share warm
     assert min(warm.warm_search_fraction.values()) > 0.3
     np.testing.assert_array_equal(warm.table[cols].to_numpy(), scan[cols].to_numpy())
+    np.testing.assert_array_equal(fast[cols].to_numpy(), scan[cols].to_numpy())
     lift = [c for c in cols if "lift" in c]
     exact = [c for c in cols if c not in lift]
     np.testing.assert_array_equal(scan[exact].to_numpy(), plain[exact].to_numpy())

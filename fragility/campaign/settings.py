@@ -14,10 +14,17 @@ from dataclasses import dataclass
 #: plain — every wheel sample, fully converged Newton solves; scan — block skipping and pruned
 #: solves (kernels.contact.scan_block_bound, normal_penetration_bound); warm — the scan, reduced to
 #: the window near the last full scan's contacts while a motion bound allows (kernels.contact
-#: .warm_window). All three give the same contacts, to the bit (tests/test_simulator.py).
-CONTACT_SEARCHES = {"plain": {"fast_contact_scan": False, "warm_contact_search": False},
-                    "scan": {"fast_contact_scan": True, "warm_contact_search": False},
-                    "warm": {"fast_contact_scan": True, "warm_contact_search": True}}
+#: .warm_window). These three give the same contacts, to the bit (tests/test_simulator.py).
+#: fast — the warm scan, with each zone's provably penetrating blocks ranked at their ends only and
+#: the zone's deepest sample climbed to (kernels.contact.zone_climb): the same contacts where the
+#: ranking measure has one maximum per zone, measured against the converged reference by
+#: benchmarks/contact_accuracy.py (docs/design.md, the contact searches).
+CONTACT_SEARCHES = {"plain": {"fast_contact_scan": False, "warm_contact_search": False, "coarse_contact_zones": False},
+                    "scan": {"fast_contact_scan": True, "warm_contact_search": False, "coarse_contact_zones": False},
+                    "warm": {"fast_contact_scan": True, "warm_contact_search": True, "coarse_contact_zones": False},
+                    "fast": {"fast_contact_scan": True, "warm_contact_search": True, "coarse_contact_zones": True}}
+#: the search SimulationSettings() runs
+DEFAULT_CONTACT_SEARCH = "fast"
 
 
 @dataclass(frozen=True)
@@ -42,6 +49,9 @@ class SimulationSettings:
     #: while a bound on the motion since proves nothing outside can touch (kernels.contact.warm_window;
     #: same contacts again)
     warm_contact_search: bool = True
+    #: with the fast scan, rank the samples of a zone's provably penetrating blocks at the block
+    #: ends only and climb to the zone's deepest sample (kernels.contact.zone_climb)
+    coarse_contact_zones: bool = True
     chunk_steps: int = 2000
     #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
     irregularity_ramp_m: float = 20.0
@@ -50,5 +60,6 @@ class SimulationSettings:
     def contact_search(self) -> str:
         """The name of this contact search in :data:`CONTACT_SEARCHES`."""
         mine = {"fast_contact_scan": self.fast_contact_scan, "warm_contact_search": self.fast_contact_scan
-                and self.warm_contact_search}
+                and self.warm_contact_search, "coarse_contact_zones": self.fast_contact_scan
+                and self.coarse_contact_zones}
         return next(name for name, flags in CONTACT_SEARCHES.items() if flags == mine)

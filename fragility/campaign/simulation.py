@@ -33,6 +33,9 @@ class SimulationResult:
     #: case_id -> the share of its wheel contact searches that scanned a warm window only
     #: (kernels.contact.warm_window; 0 with the warm search off)
     warm_search_fraction: dict = field(default_factory=dict)
+    #: case_id -> the wheel samples its contact searches evaluated, per wheel search
+    #: (kernels.contact.wheel_contacts; the search's work, independent of the machine's load)
+    samples_per_search: dict = field(default_factory=dict)
 
 
 def init_backend(arch: str = "cpu", threads: int | None = None) -> str:
@@ -59,7 +62,7 @@ def _model_setup(settings: SimulationSettings, profile_pair: tuple[str, str] = D
     from kernels.contact_tables import Assembly, build_tables
 
     key = (settings.vehicle, settings.track, settings.wheel_step_mm, settings.fast_contact_scan,
-           settings.warm_contact_search, tuple(profile_pair))
+           settings.warm_contact_search, settings.coarse_contact_zones, tuple(profile_pair))
     if key not in _CACHE:
         params = load_model_params(settings.vehicle, settings.track)
         r0 = params.vehicle["nominal_radius_m"]
@@ -74,7 +77,8 @@ def _model_setup(settings: SimulationSettings, profile_pair: tuple[str, str] = D
             static_cache.save(spin_name, {"spin_radius_m": np.asarray(spin)})
         tables = build_tables(wheel, rail, assembly=Assembly(nominal_radius_m=r0, spin_radius_m=spin),
                               wheel_step_mm=settings.wheel_step_mm, fast_scan=settings.fast_contact_scan,
-                              warm_start=settings.warm_contact_search)
+                              warm_start=settings.warm_contact_search,
+                              coarse_zones=settings.coarse_contact_zones)
         _CACHE[key] = {"params": params, "tables": tables, "static": {}, "static_name": None}
     return _CACHE[key]
 
@@ -169,7 +173,8 @@ def run_cases(cases: pd.DataFrame, settings: SimulationSettings = SimulationSett
     table = pd.concat([p.table for p in parts]).set_index("case_id").loc[order].reset_index()
     return SimulationResult(table=table, histories={k: v for p in parts for k, v in p.histories.items()},
                             static={pair: p.static for pair, p in zip(pairs, parts)},
-                            warm_search_fraction={k: v for p in parts for k, v in p.warm_search_fraction.items()})
+                            warm_search_fraction={k: v for p in parts for k, v in p.warm_search_fraction.items()},
+                            samples_per_search={k: v for p in parts for k, v in p.samples_per_search.items()})
 
 
 def _run_pair(cases: pd.DataFrame, profile_pair, settings, progress, history_case_ids, history_decimation,
@@ -223,7 +228,9 @@ def _run_pair(cases: pd.DataFrame, profile_pair, settings, progress, history_cas
     table = peaks_table(res, ids, params.wheel_load_N)
     histories = {ids[r]: pd.DataFrame(h, columns=batch.HIST_CHANNELS) for r, h in res["histories"].items()}
     warm = dict(zip(ids, res["warm_search_fraction"].tolist()))
-    return SimulationResult(table=table, histories=histories, static=res["static"], warm_search_fraction=warm)
+    samples = dict(zip(ids, res["samples_per_search"].tolist()))
+    return SimulationResult(table=table, histories=histories, static=res["static"], warm_search_fraction=warm,
+                            samples_per_search=samples)
 
 
 #: contact-state fields of the leading wheelset that a history records as ``ws1_<field>``

@@ -1,5 +1,6 @@
 """``fragility simulate``: one case per contact model on the same record and track, with time histories."""
 
+from fragility.campaign.settings import CONTACT_SEARCHES, DEFAULT_CONTACT_SEARCH
 from fragility.commands._args import contact_model
 
 HELP = "simulate one case per contact model (same record, irregularity sample and speed) with time histories"
@@ -21,9 +22,9 @@ def add_arguments(p) -> None:
     p.add_argument("--wheel-profile", default="lma", help="shipped wheel profile (lma, lmb, lmb10, xp55) or a file")
     p.add_argument("--rail-profile", default="chn60", help="shipped rail profile (chn60, 60n, 60d) or a file")
     p.add_argument("--arch", choices=("cpu", "cuda"), default="cpu", help="Taichi backend (default cpu)")
-    p.add_argument("--contact-search", choices=("warm", "scan", "plain"), default="warm",
-                   help="contact search: warm (default), scan or plain; the same contacts to the bit, at "
-                        "different costs (docs/physics.md, the contact search)")
+    p.add_argument("--contact-search", choices=tuple(CONTACT_SEARCHES), default=DEFAULT_CONTACT_SEARCH,
+                   help=f"contact search: {', '.join(CONTACT_SEARCHES)} (default {DEFAULT_CONTACT_SEARCH}; "
+                        "docs/design.md, the contact searches)")
     p.add_argument("--out", default="results/simulate", help="directory for timeseries.parquet")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -57,7 +58,6 @@ def run(args) -> int:
     import pandas as pd
 
     from fragility.campaign.irregularity import SPECTRA
-    from fragility.campaign.settings import CONTACT_SEARCHES
     from fragility.campaign.simulation import SimulationSettings, run_cases
     from fragility.files import atomic_write
     from fragility.jsonout import print_json
