@@ -1113,42 +1113,47 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
 def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D,
                rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
     """From sample k0 (measure m0) of the zone [z_lo, z_hi], step to the deeper neighbour while
-    the measure grows: a local maximum, the start of zone_deepest's bound test. Returns it, its
-    measure and the range of samples ranked on the way."""
+    the measure grows (both neighbours probed first; ties go to the lower sample): a local
+    maximum, the start of zone_deepest's bound test. Returns it, its measure and the range of
+    samples ranked on the way. (One call of sample_measure in a loop: Taichi inlines every call,
+    and the front end's time grows with them.)"""
     k = k0
     m = m0
-    v_lo = ti.max(k0 - 1, z_lo)
-    v_hi = ti.min(k0 + 1, z_hi)
+    v_lo = k0
+    v_hi = k0
     ml = -1.0e30
-    mr = -1.0e30
-    if k - 1 >= z_lo:
-        ml = sample_measure(tf, tin, k - 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
-    if k + 1 <= z_hi:
-        mr = sample_measure(tf, tin, k + 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+    phase = 0                      # 0: probe k0 - 1, 1: probe k0 + 1, 2: walk
     step = 0
-    if ml > m and ml >= mr:
-        step = -1
-        k = k - 1
-        m = ml
-    elif mr > m:
-        step = 1
-        k = k + 1
-        m = mr
-    while step != 0:
-        kn = k + step
+    kn = k0 - 1
+    walking = True
+    while walking:
         mn = -1.0e30
         if kn >= z_lo and kn <= z_hi:
             mn = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
                                 r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             v_lo = ti.min(v_lo, kn)
             v_hi = ti.max(v_hi, kn)
-        if mn > m:
+        if phase == 0:
+            ml = mn
+            phase = 1
+            kn = k0 + 1
+        elif phase == 1:
+            if ml > m and ml >= mn:
+                step = -1
+                m = ml
+            elif mn > m:
+                step = 1
+                m = mn
+            k = k0 + step
+            kn = k + step
+            phase = 2
+            walking = step != 0
+        elif mn > m:
             k = kn
             m = mn
+            kn = k + step
         else:
-            step = 0
+            walking = False
     return k, m, v_lo, v_hi
 
 
@@ -1161,32 +1166,28 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
     first sample, the larger measure of its two ends and the gap's bound on its rise inside
     (scan_block_bound). A branch and bound: climb from the deepest ranked sample k0 (zone_climb),
     then rank the inner samples of every block whose ends plus its bound reach above the deepest so
-    far (samples the climb ranked are not ranked again). n_cand > ZONE_BLOCKS (too many blocks to
-    record): every sample of the zone is ranked. Returns the sample, its measure and the number of
-    samples ranked here."""
-    k, m, v_lo, v_hi = zone_climb(tf, tin, k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
-                      b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
-    n_ranked = v_hi - v_lo + 1 - 1         # the samples the climb ranked, k0 not counted
-    if n_cand > ZONE_BLOCKS:
-        for kk in range(z_lo, z_hi + 1):
+    far (samples the climb ranked are not ranked again), in the zone's order. n_cand > ZONE_BLOCKS
+    (too many blocks to record): every sample of the zone is ranked. Returns the sample, its
+    measure and the number of samples ranked here."""
+    k, m, v_lo, v_hi = zone_climb(tf, tin, k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
+                                  sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+    n_ranked = v_hi - v_lo             # the samples the climb ranked, k0 not counted
+    overflow = n_cand > ZONE_BLOCKS
+    j = 0
+    for kk in range(z_lo, z_hi + 1):
+        need = overflow
+        if not overflow:
+            while j < n_cand and cand_k[j] + SCAN_BLOCK <= kk:
+                j += 1
+            if j < n_cand and kk > cand_k[j] and (kk < v_lo or kk > v_hi):
+                need = cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m
+        if need:
             n_ranked += 1
             mk = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
                                 o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             if mk > m or (mk == m and kk < k):
                 k = kk
                 m = mk
-    else:
-        for j in range(n_cand):
-            if cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m:
-                for q in range(1, SCAN_BLOCK):
-                    kk = cand_k[j] + q
-                    if kk < v_lo or kk > v_hi:
-                        n_ranked += 1
-                        mk = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
-                                            wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
-                        if mk > m or (mk == m and kk < k):
-                            k = kk
-                            m = mk
     return k, m, n_ranked
 
 
