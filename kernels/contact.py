@@ -9,7 +9,10 @@ iteration). The scan prunes work that provably cannot change its result (``scan_
 solved again in full): the same bits as the plain scan, ``build_tables(fast_scan=False)``. In the
 batch kernel it also starts warm (``warm_window``): only the samples near the last full scan's
 contacts are scanned while a bound on the motion since (``pose_change_bound``) proves that none
-outside can touch; the same bits again (docs/design.md, the three contact searches).
+outside can touch; the same bits again. With coarse zones (the fast search) a zone's inside is
+ranked at the ends of blocks that provably penetrate throughout and its deepest sample found by a
+climb and a branch and bound (``block_test``, ``zone_deepest``; docs/design.md, the contact
+searches).
 On top of it come the tangential forces:
 
 * creepages from the wheelset's motion: the velocity of the wheel material point at the contact,
