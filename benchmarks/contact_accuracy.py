@@ -54,10 +54,12 @@ NEWTON_CHECK_ITERATIONS = (10, 10)
 
 
 def case_b(duration_s: float, samples: int):
-    """The case table of validation case b, shortened (fragility.validation.runs)."""
+    """The case table of validation case b, shortened (fragility.validation.runs), Models 1-4: the
+    NumPy twin the reference is checked with knows the Hertzian models only."""
     from fragility.validation.runs import ValidationPlan, case_table
 
-    plan = ValidationPlan(groups=("b",), seismic_duration_s=duration_s, seismic_seeds=tuple(range(samples)))
+    plan = ValidationPlan(groups=("b",), seismic_duration_s=duration_s, seismic_seeds=tuple(range(samples)),
+                          models=(1, 2, 3, 4))
     plan.validate()
     return case_table(plan, {})
 
