@@ -224,10 +224,10 @@ def wheelset_contact(tf: ti.template(), tin: ti.template(), vp: ti.template(), t
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DY)] = dY
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DZ)] = dZ
             hist[hslot, row, hist_rail_pose_col(side, HP_RAIL_DGAMMA)] = sig * phi_r
-        nc, lam_max, is_warm, n_scanned = wheel_contacts(tf, tin, cout, warm, ic, side, case_in_i[i, CII["model"]], Yw, Zw,
-                                              roll, yaw, V[i, ws + DY], V[i, ws + DZ], V[i, ws + DROLL],
-                                              V[i, ws + DYAW], case_in_f[i, CIF["speed_mps"]], dY, dZ, sig * phi_r,
-                                              dv_r - h_sc * dphi_r, dw_r, 0)
+        nc, lam_max, is_warm, n_scanned = wheel_contacts(
+            tf, tin, cout, warm, ic, side, case_in_i[i, CII["model"]], Yw, Zw, roll, yaw, V[i, ws + DY],
+            V[i, ws + DZ], V[i, ws + DROLL], V[i, ws + DYAW], case_in_f[i, CIF["speed_mps"]], dY, dZ, sig * phi_r,
+            dv_r - h_sc * dphi_r, dw_r, 0)
         case_out[i, CO["contact_searches"]] = case_out[i, CO["contact_searches"]] + 1.0
         case_out[i, CO["warm_searches"]] = case_out[i, CO["warm_searches"]] + is_warm
         case_out[i, CO["samples_scanned"]] = case_out[i, CO["samples_scanned"]] + n_scanned

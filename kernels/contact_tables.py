@@ -224,9 +224,9 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     near the contacts of an earlier full scan while a bound on the motion since proves that no
     sample outside it can touch (kernels.contact.warm_window; the same contacts again).
     ``coarse_zones`` (with ``fast_scan``): inside a zone, blocks of samples that are provably all
-    penetrating are not ranked sample by sample; the zone's deepest sample is found by climbing
-    from its deepest block end (kernels.contact.zone_climb; the same contacts wherever the
-    measure has one maximum per zone; benchmarks/contact_accuracy.py measures it).
+    penetrating are not ranked sample by sample; the zone's deepest sample is found by a climb
+    and a branch and bound over the blocks (kernels.contact.zone_deepest; the same contacts on
+    every state compared, tests/test_contact_search.py, benchmarks/contact_accuracy.py).
     """
     asm = assembly or Assembly()
     wheel = profiles.sample(wheel or profiles.lma_wheel(), wheel_step_mm)

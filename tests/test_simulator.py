@@ -60,9 +60,8 @@ def test_pruned_and_warm_contact_searches_give_the_same_run():
     than its margin) leave a seismic run of every model unchanged to the last bit: the maxima
     equal those of the sample-by-sample, fully converged scan; so does the fast search's coarse
     ranking of zone interiors (kernels.contact.zone_deepest). The warm window must actually
-    carry most searches, or the comparison would prove nothing about it."""
-    from fragility.campaign.settings import CONTACT_SEARCHES
-
+    carry most searches and the fast search evaluate fewer samples, or the comparison would prove
+    nothing about them."""
     cases = _seismic(4).assign(duration_s=0.3)
     runs = {name: run_cases(cases, SimulationSettings(**flags)) for name, flags in CONTACT_SEARCHES.items()}
     cols = [c for c in runs["plain"].table.columns if c.startswith("max_")]
@@ -71,6 +70,10 @@ def test_pruned_and_warm_contact_searches_give_the_same_run():
         np.testing.assert_array_equal(runs[name].table[cols].to_numpy(), runs["plain"].table[cols].to_numpy())
     assert min(runs["warm"].warm_search_fraction.values()) > 0.5
     assert max(runs["scan"].warm_search_fraction.values()) == 0.0
+    # each search does less work than the one before it (wheel samples evaluated, counted by the
+    # kernel): the fast search's coarse blocks are in use, or its equality would prove nothing
+    work = {name: np.mean(list(r.samples_per_search.values())) for name, r in runs.items()}
+    assert work["fast"] < 0.9 * work["warm"] < 0.9 * work["scan"] < 0.9 * work["plain"]
 
 
 def test_batch_invariance():

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 #: solves (kernels.contact.scan_block_bound, normal_penetration_bound); warm — the scan, reduced to
 #: the window near the last full scan's contacts while a motion bound allows (kernels.contact
 #: .warm_window). These three give the same contacts, to the bit (tests/test_simulator.py).
-#: fast — the warm scan, with each zone's provably penetrating blocks ranked at their ends only and
-#: the zone's deepest sample climbed to (kernels.contact.zone_climb): the same contacts where the
-#: ranking measure has one maximum per zone, measured against the converged reference by
-#: benchmarks/contact_accuracy.py (docs/design.md, the contact searches).
+#: fast (the default) — the warm scan, with each zone's provably penetrating blocks ranked at their
+#: ends only and the zone's deepest sample found by a climb and a branch and bound
+#: (kernels.contact.zone_deepest): the same contacts on every state and run compared
+#: (tests/test_contact_search.py, benchmarks/contact_accuracy.py; docs/design.md, the contact searches).
 CONTACT_SEARCHES = {"plain": {"fast_contact_scan": False, "warm_contact_search": False, "coarse_contact_zones": False},
                     "scan": {"fast_contact_scan": True, "warm_contact_search": False, "coarse_contact_zones": False},
                     "warm": {"fast_contact_scan": True, "warm_contact_search": True, "coarse_contact_zones": False},
@@ -50,7 +50,7 @@ class SimulationSettings:
     #: same contacts again)
     warm_contact_search: bool = True
     #: with the fast scan, rank the samples of a zone's provably penetrating blocks at the block
-    #: ends only and climb to the zone's deepest sample (kernels.contact.zone_climb)
+    #: ends only and find the zone's deepest sample by a branch and bound (kernels.contact.zone_deepest)
     coarse_contact_zones: bool = True
     chunk_steps: int = 2000
     #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
