@@ -164,3 +164,26 @@ def test_block_skipping_scan_finds_the_same_contacts(wheel_step_mm, coarse_zones
     np.testing.assert_array_equal(a["counts"], b["counts"])
     np.testing.assert_array_equal(a["contacts"], b["contacts"])
     np.testing.assert_array_equal(a["totals"], b["totals"])
+
+
+@pytest.mark.parametrize("pair", [("lmb", "chn60"), ("s1002", "uic60")])
+def test_coarse_zones_find_the_same_contacts_on_other_profile_pairs(pair, taichi_ready):
+    """The fast search's coarse zones (kernels.contact.zone_deepest) on two more pairs, LMB
+    (S1002CN) on CHN60 — conformal flange contacts, the pair of the MN flange spikes of Models 1, 2
+    and 4 (README, Models 1–4 against Model 5) — and S1002 on UIC60 (the Manchester benchmark's):
+    the same contacts, forces and totals to the bit as the sample-by-sample scan on 1000 random
+    states each. (The branch and bound's bound is the gap's, taken for the ranking measure:
+    measured, not proven; on 3000 states of each of six pairs no bit differed, 2026-12-22.)"""
+    from fragility.profiles.files import load_profile
+    from kernels.contact_tables import build_tables
+
+    wheel, rail = load_profile(pair[0], kind="wheel"), load_profile(pair[1], kind="rail")
+    fast = build_tables(wheel, rail, wheel_step_mm=0.5, coarse_zones=True)
+    plain = build_tables(wheel, rail, wheel_step_mm=0.5, fast_scan=False)
+    st, models = _random_states(plain, 1000, seed=11)
+    a = contact.solve_static(fast, st, models)
+    b = contact.solve_static(plain, st, models)
+    assert (b["counts"] > 0).sum() > 500
+    np.testing.assert_array_equal(a["counts"], b["counts"])
+    np.testing.assert_array_equal(a["contacts"], b["contacts"])
+    np.testing.assert_array_equal(a["totals"], b["totals"])
