@@ -1204,12 +1204,13 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
     out[..., "x_wheel"]. With ``fast``, blocks of SCAN_BLOCK samples that provably cannot touch
     (scan_block_bound) are skipped; with coarse zones on as well (tables' coarse_zones), blocks
     that provably lie wholly inside a zone (every local-vertical gap positive, by the same bound)
-    are ranked at their ends only and the zone's deepest sample is climbed to (zone_climb).
+    are ranked at their ends only and the zone's deepest sample is found by zone_deepest (a climb
+    and a branch and bound over the blocks).
     Returns the number of zones, the largest vertical penetration over the samples scanned (the
     wheel-lift measure), with ``track_near`` the first and last sample that may lie closer than
-    WARM_WINDOW to the rail (the warm window; first > last: none), and the number of samples
-    evaluated (each sample's trace point once, a coarse block's far end with its test; the
-    samples zone_deepest ranks)."""
+    WARM_WINDOW to the rail (the warm window; first > last: none), and the number of wheel samples
+    evaluated (each trace point computed, a block test's far end once, and those zone_deepest
+    ranks)."""
     n_found = 0
     in_zone = 0
     best = -1.0e30                 # the current zone's deepest ranked sample, its measure
@@ -1222,7 +1223,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
     cand_m = ti.Vector([0.0] * ZONE_BLOCKS, ti.f64)
     cand_e = ti.Vector([0.0] * ZONE_BLOCKS, ti.f64)
     n_cand = 0
-    n_scanned = 0                  # scan_sample evaluations (block ends counted once)
+    n_scanned = 0                  # wheel samples evaluated (a block test's far end once)
     after_inside = False           # sample k ends the coarse block before it
     excess = 0.0
     deepest = -1.0e30              # Model 1: the deepest sample of all zones
@@ -1245,8 +1246,8 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
         active = k < k_to and k >= skip_to
         if active:
             t, rho_y, rho_z, px, pz, f0, in0 = c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in
-            n_scanned += 1
             if k != c_k:
+                n_scanned += 1
                 t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
                                                                sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
                                                                rdx, o_z, o_dz)
@@ -1300,9 +1301,9 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
             # the zone ends before sample k
             in_zone = 0
             if z_coarse == 1:
-                best_k, best, n_more = zone_deepest(tf, tin, best_k, best, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand,
-                                            model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                                            o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                best_k, best, n_more = zone_deepest(
+                    tf, tin, best_k, best, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand, model, sigma, Yw, Zw, lx, ly,
+                    lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
                 n_scanned += n_more
             if model != 1 and n_found < MAX_CONTACTS:
                 out[i_case, side, n_found, C["x_wheel"]] = best_k
