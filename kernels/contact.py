@@ -1337,14 +1337,10 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     cg = ti.cos(gam)
     sg = ti.sin(gam)
     nw = tin[PI["n_wheel"]]
-    wx0 = tf[PF["wheel_x0"]]
-    wdx = tf[PF["wheel_dx"]]
-    nr = tin[PI["n_rail"]]
-    rx0 = tf[PF["rail_x0"]]
-    rdx = tf[PF["rail_dx"]]
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_z, o_dz, ry0, rz0, it_v, _it_n = scan_constants(tf, tin)
     # only wheel samples lying over the rail can touch it: x_w = x_r + Y_r0 - b0 + sigma (dY - Y_w),
     # widened by SCAN_MARGIN for roll, yaw and cant (samples outside are never inside the rail span)
-    shift = tf[PF["rail_y0"]] - tf[PF["b0"]] + sigma * (rdY - Yw)
+    shift = ry0 - b0 + sigma * (rdY - Yw)
     k_lo = ti.max(ti.cast(ti.floor((rx0 + shift - SCAN_MARGIN - wx0) / wdx), ti.i32), 0)
     k_hi = ti.min(ti.cast(ti.ceil((rx0 + (nr - 1) * rdx + shift + SCAN_MARGIN - wx0) / wdx), ti.i32) + 1, nw)
     # block skipping (see scan_block_bound) and the warm start: only for wheelsets within a few mrad
@@ -1375,9 +1371,8 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     if fast and n_found == 0:
         # no contact: the lift measure is the largest gap over every sample, skipped ones included
         lam_max = largest_vertical_penetration(tf, k_lo, k_hi, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ,
-                                               cg, sg, wx0, wdx, tf[PF["b0"]], tf[PF["r0"]], tin[PI["w_h"]],
-                                               tin[PI["w_slope"]], tf[PF["rail_y0"]], tf[PF["rail_z0"]], nr, rx0,
-                                               rdx, tin[PI["r_z"]], tin[PI["r_dz"]], tin[PI["scan_newton_vertical"]])
+                                               cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
+                                               it_v)
         n_scanned += k_hi - k_lo
     # pass 2: refine and evaluate each contact
     for slot in range(n_found):

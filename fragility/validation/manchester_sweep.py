@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 from fragility.errors import UserInputError
+from fragility.validation.study_cli import print_study
 
 #: the benchmark's assembly (mbench_a22_left.inp: GAUGHT 14, GAUGWD 1435, FBDIST 1360, FBPOS -70,
 #: NOMRAD 460, POISS 0.28, GG 82000 N/mm^2; the rail canted 1:40 in its profile file)
@@ -147,17 +148,11 @@ def main(argv=None) -> int:
     except UserInputError as exc:
         print(f"manchester_sweep: error: {exc}", file=sys.stderr)
         return 2
-    if args.json:
-        from fragility.jsonout import print_json
-
-        print_json({"setup": {"wheel": WHEEL, "rail": RAIL, **ASSEMBLY, "load_kN": args.load_kN,
-                              "yaw_per_mm_rad": args.yaw_per_mm, "speed_mps": SPEED_MPS},
-                    "rows": rows, "wall_s": round(time.time() - t0, 1)})
-    else:
-        print(markdown(rows))
-        print(f"\n(S1002 on UIC60 1:40, {args.load_kN:g} kN per wheel, yaw {args.yaw_per_mm * 1e3:g} mrad/mm; "
-              f"{time.time() - t0:.0f} s)")
-    return 0
+    setup = {"wheel": WHEEL, "rail": RAIL, **ASSEMBLY, "load_kN": args.load_kN, "yaw_per_mm_rad": args.yaw_per_mm,
+             "speed_mps": SPEED_MPS}
+    return print_study(args.json, {"setup": setup, "rows": rows}, markdown(rows),
+                       f"S1002 on UIC60 1:40, {args.load_kN:g} kN per wheel, yaw {args.yaw_per_mm * 1e3:g} mrad/mm",
+                       t0)
 
 
 if __name__ == "__main__":

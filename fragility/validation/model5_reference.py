@@ -18,7 +18,6 @@ the README's table of Models 1–4 against Model 5 comes from it.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 
@@ -26,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from fragility.validation.profile_pairs import DEFAULT_PAIRS, case_b_cases
+from fragility.validation.study_cli import pair_study_parser, print_study
 
 MODELS = (1, 2, 3, 4, 5)
 #: the case maxima compared, as result columns
@@ -80,25 +80,15 @@ def markdown(rows: pd.DataFrame) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--seeds", type=int, default=2, help="irregularity samples per pair and model (default 2)")
-    p.add_argument("--duration-s", type=float, default=12.0, help="simulated time per case (default 12 s)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    args = p.parse_args(argv)
+    args = pair_study_parser(__doc__.split("\n\n")[0]).parse_args(argv)
     if args.seeds < 1 or not args.duration_s > 0:
         print("model5_reference: --seeds must be at least 1 and --duration-s positive", file=sys.stderr)
         return 2
     t0 = time.time()
     rows = against_model5(run_table(DEFAULT_PAIRS, range(args.seeds), args.duration_s))
-    if args.json:
-        from fragility.jsonout import print_json
-
-        print_json({"rows": rows.to_dict("records"), "wall_s": round(time.time() - t0, 1)})
-    else:
-        print(markdown(rows))
-        print(f"\n({len(DEFAULT_PAIRS)} pairs x {len(MODELS)} models x {args.seeds} samples x {args.duration_s:g} s, "
-              f"{time.time() - t0:.0f} s)")
-    return 0
+    return print_study(args.json, {"rows": rows.to_dict("records")}, markdown(rows),
+                       f"{len(DEFAULT_PAIRS)} pairs x {len(MODELS)} models x {args.seeds} samples x "
+                       f"{args.duration_s:g} s", t0)
 
 
 if __name__ == "__main__":

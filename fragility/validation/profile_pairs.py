@@ -19,12 +19,13 @@ the README's table of profile pairs comes from it.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 
 import numpy as np
 import pandas as pd
+
+from fragility.validation.study_cli import pair_study_parser, print_study
 
 DEFAULT_PAIRS = (("lma", "chn60"), ("lma", "60n"), ("lmb", "chn60"), ("lmb", "60n"))
 MODELS = (1, 2, 3, 4)
@@ -113,10 +114,7 @@ def markdown(static: dict, dynamic: pd.DataFrame) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--seeds", type=int, default=2, help="irregularity samples per pair and model (default 2)")
-    p.add_argument("--duration-s", type=float, default=12.0, help="simulated time per case (default 12 s)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p = pair_study_parser(__doc__.split("\n\n")[0])
     p.add_argument("--out", default=None, help="also write the per-pair dynamic rows to this JSON file")
     args = p.parse_args(argv)
     t0 = time.time()
@@ -124,16 +122,10 @@ def main(argv=None) -> int:
     dynamic = dynamic_summary(DEFAULT_PAIRS, range(args.seeds), args.duration_s)
     if args.out:
         dynamic.to_json(args.out, orient="records", indent=1)
-    if args.json:
-        from fragility.jsonout import print_json
-
-        print_json({"static": [{"wheel": w, "rail": r, **v} for (w, r), v in static.items()],
-                    "dynamic": dynamic.to_dict("records"), "wall_s": time.time() - t0})
-    else:
-        print(markdown(static, dynamic))
-        print(f"\n({len(DEFAULT_PAIRS)} pairs x {len(MODELS)} models x {args.seeds} samples x {args.duration_s:g} s, "
-              f"{time.time() - t0:.0f} s)")
-    return 0
+    return print_study(args.json, {"static": [{"wheel": w, "rail": r, **v} for (w, r), v in static.items()],
+                                   "dynamic": dynamic.to_dict("records")}, markdown(static, dynamic),
+                       f"{len(DEFAULT_PAIRS)} pairs x {len(MODELS)} models x {args.seeds} samples x "
+                       f"{args.duration_s:g} s", t0)
 
 
 if __name__ == "__main__":
