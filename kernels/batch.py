@@ -232,7 +232,7 @@ def wheelset_contact(tf: ti.template(), tin: ti.template(), vp: ti.template(), t
         case_out[i, CO["warm_searches"]] = case_out[i, CO["warm_searches"]] + is_warm
         case_out[i, CO["samples_scanned"]] = case_out[i, CO["samples_scanned"]] + n_scanned
         # the tangential law with its relaxation length (Kalker's in steady rolling, valid at standstill)
-        wheel_tangential(tf, tin, cout, case_state_f, i, ic, k, side, nc, case_in_f[i, CIF["speed_mps"]],
+        wheel_tangential(tf, cout, case_state_f, i, ic, k, side, nc, case_in_f[i, CIF["speed_mps"]],
                          sim[SP["dt_s"]])
         accumulate_totals(cout, ctot, ic, side, nc, Yw, Zw, vp[VP["nominal_radius_m"]])
         rail_loads(tp, F, cout, i, ic, side, nc, head, x_rear, xk)

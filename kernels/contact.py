@@ -37,10 +37,11 @@ Outputs per contact go to ``out[i_case, side, slot, field]`` (fields
 import numpy as np
 import taichi as ti
 
+from kernels import creep_law
 from kernels import kik_piotrowski_ti as kp
 from kernels import runtime
-from kernels.contact_tables import (C, MAX_CONTACTS, MODELS, N_CONTACT_FIELDS, N_STATE, N_TOTAL, N_WARM,
-                                    NEWTON_NORMAL, NEWTON_VERTICAL, PF, PI, S, SCAN_BLOCK, WF, ContactTables)
+from kernels.contact_tables import (C, CREEP_LAW_FIELDS, MAX_CONTACTS, MODELS, N_CONTACT_FIELDS, N_STATE, N_TOTAL,
+                                    N_WARM, NEWTON_NORMAL, NEWTON_VERTICAL, PF, PI, S, SCAN_BLOCK, WF, ContactTables)
 
 #: local-vertical gap (m) beyond which a wheel sample is not searched further. The local-vertical
 #: and the track-vertical gap of a point have the same sign (both lines leave the point upward and
@@ -527,8 +528,12 @@ def normal_stage(tf: ti.template(), tin: ti.template(), model, dz, dn, theta, rc
 M5_G, M5_FY, M5_FZ, M5_R, M5_X, M5_XW, M5_RR, M5_XR, M5_NY, M5_NZ, M5_ZONE = range(11)
 #: Model 5's patch sums (model5_interval): load and displacement sums of KP's closed form, their
 #: load-weighted node quantities (foot Y, Z, trace X, wheel x, rolling radius, rail x, normal Y, Z),
-#: patch area, lowest and highest arc position of the patch
+#: patch area, lowest and highest arc position of the patch; for FASTSIM's linear law on the strips
+#: (kernels.creep_law.strip_law) the sums of a^2 ds, a^3 ds, a^2 s ds, a^2 s^2 ds (a the strip's
+#: half-length, s its arc position) and the load-weighted arc position's sum
 M5_LOAD, M5_DISP, M5_AREA, M5_SMIN, M5_SMAX = 0, 1, 10, 11, 12
+M5_A2, M5_A3, M5_A2S, M5_A2SS, M5_LS = 13, 14, 15, 16, 17
+M5_N_SUMS = 18
 M5_WEIGHTED = (M5_FY, M5_FZ, M5_X, M5_XW, M5_RR, M5_XR, M5_NY, M5_NZ)
 #: where the load-weighted sum of each node quantity lies in the patch sums
 M5_SUM = {q: 2 + i for i, q in enumerate(M5_WEIGHTED)}
@@ -636,6 +641,12 @@ def model5_interval(acc, p, q, s_p, s_q, s_ref, s_o, g_o):
             for m in ti.static(range(len(M5_WEIGHTED))):
                 acc[M5_SUM[M5_WEIGHTED[m]]] += load * v[M5_WEIGHTED[m]]
             acc[M5_AREA] += 2.0 * a * ds
+            a2 = a * a * ds
+            acc[M5_A2] += a2
+            acc[M5_A3] += a2 * a
+            acc[M5_A2S] += a2 * sc
+            acc[M5_A2SS] += a2 * sc * sc
+            acc[M5_LS] += load * sc
         acc[M5_SMIN] = ti.min(acc[M5_SMIN], ti.min(s_p + (s_q - s_p) * t0, s_p + (s_q - s_p) * t1))
         acc[M5_SMAX] = ti.max(acc[M5_SMAX], ti.max(s_p + (s_q - s_p) * t0, s_p + (s_q - s_p) * t1))
     return acc
@@ -671,7 +682,7 @@ def model5_patch(tf: ti.template(), tin: ti.template(), k, j, w, delta, sigma, Y
     s_ref = w * model5_chord(node_k, node_p)
     if j < k:
         s_ref = -w * model5_chord(node_k, node_m)
-    acc = ti.Vector([0.0] * 13)
+    acc = ti.Vector([0.0] * M5_N_SUMS)
     acc[M5_SMIN] = 1.0e30
     acc[M5_SMAX] = -1.0e30
     for h in ti.static(range(2)):
@@ -714,14 +725,16 @@ def model5_patch(tf: ti.template(), tin: ti.template(), k, j, w, delta, sigma, Y
 def model5_normal(tf: ti.template(), tin: ti.template(), k, j, w, delta, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ,
                   cg, sg, theta, Xc, Yc, Zc, xc, rc, x_rail):
     """Model 5's normal contact of a zone (docs/physics.md §13): N from KP's closed form, the
-    equivalent stiffness K = N / delta^1.5, the equivalent ellipse (a, b) for the tangential law,
-    and the load-weighted contact point and angle (contact angle of the resultant). Where the
-    virtual patch is empty, N = 0 and the geometry given (theta, Xc ...) is kept."""
+    equivalent stiffness K = N / delta^1.5, the equivalent ellipse (a, b), the load-weighted
+    contact point and angle (contact angle of the resultant) and the patch's linear creep law,
+    FASTSIM's on its strips (model5_law). Where the virtual patch is empty, N = 0, the law is
+    zero and the geometry given (theta, Xc ...) is kept."""
     acc = model5_patch(tf, tin, k, j, w, delta, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg)
     N = kp.closed_form_force(tf[PF["young"]], tf[PF["poisson"]], delta, acc[M5_LOAD], acc[M5_DISP])
     K = 0.0
     a = 0.0
     b = 0.0
+    law = ti.Vector([0.0] * creep_law.N_LAW)
     if N > 0.0:
         K = N / ti.pow(delta, 1.5)
         a, b = kp.equivalent_ellipse(acc[M5_AREA], acc[M5_SMAX] - acc[M5_SMIN])
@@ -733,7 +746,24 @@ def model5_normal(tf: ti.template(), tin: ti.template(), k, j, w, delta, sigma, 
         xc = acc[M5_SUM[M5_XW]] / L
         rc = acc[M5_SUM[M5_RR]] / L
         x_rail = acc[M5_SUM[M5_XR]] / L
-    return K, N, a, b, theta, Xc, Yc, Zc, xc, rc, x_rail
+        law = model5_law(tf, tin, acc, a, b, sigma)
+    return K, N, a, b, theta, Xc, Yc, Zc, xc, rc, x_rail, law
+
+
+@ti.func
+def model5_law(tf: ti.template(), tin: ti.template(), acc, a, b, sigma):
+    """FASTSIM's linear creep law on a Model 5 patch's strips (kernels.creep_law.strip_law), about
+    its load-weighted point: the strips' offsets y = sigma (s - s_load) along the contact frame's
+    t2 (s, the arc position, runs with the wheel profile's x: t2 on wheel sigma = +1, -t2 on the
+    other), Kalker's flexibilities on the equivalent ellipse (a, b), as the NumPy reference's
+    FASTSIM (fragility.profiles.model5_contact)."""
+    c11, c22, c23, _c33 = kalker_lookup(tf, tin, a / b)
+    L1, L2, L3 = creep_law.flexibilities(tf[PF["shear_modulus"]], a, b, c11, c22, c23)
+    s_load = acc[M5_LS] / acc[M5_LOAD]
+    s2 = acc[M5_A2]
+    s2y = sigma * (acc[M5_A2S] - s_load * s2)
+    s2yy = acc[M5_A2SS] - 2.0 * s_load * acc[M5_A2S] + s_load * s_load * s2
+    return creep_law.strip_law(L1, L2, L3, 0.5 * acc[M5_AREA], s2, acc[M5_A3], s2y, ti.max(s2yy, 0.0))
 
 
 @ti.func
@@ -776,17 +806,26 @@ def kalker_coefficients(tf: ti.template(), tin: ti.template(), a, b):
 
 
 @ti.func
-def creep_forces(tf: ti.template(), tin: ti.template(), N, a, b, xi_x, xi_y, xi_sp):
-    """Kalker's linear theory, F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp, M_z = f23 xi_y -
-    f33 xi_sp, scaled by the Shen-Hedrick-Elkins saturation (module docstring)."""
+def patch_law(tf: ti.template(), tin: ti.template(), N, a, b):
+    """The linear creep law of a Hertz patch (Models 1-4): Kalker's (kernels.creep_law.kalker_law);
+    zero where the patch carries nothing."""
+    law = ti.Vector([0.0] * creep_law.N_LAW)
+    if N > 0.0 and b > 0.0:
+        f11, f22, f23, f33 = kalker_coefficients(tf, tin, a, b)
+        law = creep_law.kalker_law(a, f11, f22, f23, f33)
+    return law
+
+
+@ti.func
+def creep_forces(tf: ti.template(), N, law, xi_x, xi_y, xi_sp):
+    """The patch's linear law (Models 1-4 Kalker's, F_x = -f11 xi_x, F_y = -f22 xi_y - f23 xi_sp,
+    M_z = f23 xi_y - f33 xi_sp; Model 5 FASTSIM's on its strips, kernels.creep_law), scaled by the
+    Shen-Hedrick-Elkins saturation (module docstring)."""
     fx = 0.0
     fy = 0.0
     mz = 0.0
     if N > 0.0:
-        f11, f22, f23, f33 = kalker_coefficients(tf, tin, a, b)
-        fx = -f11 * xi_x
-        fy = -f22 * xi_y - f23 * xi_sp
-        mz = f23 * xi_y - f33 * xi_sp
+        fx, fy, mz = creep_law.steady_forces(law, xi_x, xi_y, xi_sp)
         eps = she_factor(ti.sqrt(fx * fx + fy * fy), tf[PF["friction"]] * N)
         fx *= eps
         fy *= eps
@@ -837,12 +876,14 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     N = 0.0
     a = 0.0
     b = 0.0
+    law = ti.Vector([0.0] * creep_law.N_LAW)
     if model == 5:
-        # Kik-Piotrowski on the zone: its force, equivalent ellipse, load-weighted point and angle
+        # Kik-Piotrowski on the zone: its force, equivalent ellipse, load-weighted point and angle,
+        # FASTSIM's linear law on its strips
         delta = ti.max(dn, 0.0)
-        K, N, a, b, theta, Xc, Yc, Zc, xc, rc, x_rail = model5_normal(tf, tin, k, j, w, delta, sigma, Yw, Zw, lx,
-                                                                      ly, lz, rdY, rdZ, cg, sg, theta, Xc, Yc, Zc,
-                                                                      xc, rc, x_rail)
+        K, N, a, b, theta, Xc, Yc, Zc, xc, rc, x_rail, law = model5_normal(tf, tin, k, j, w, delta, sigma, Yw, Zw,
+                                                                           lx, ly, lz, rdY, rdZ, cg, sg, theta, Xc,
+                                                                           Yc, Zc, xc, rc, x_rail)
         ncY = -sigma * ti.sin(theta)
         ncZ = ti.cos(theta)
         ir = nearest_sample(x_rail, tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["n_rail"]])
@@ -850,15 +891,16 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     else:
         delta, K, N, a, b, kappa_w, kappa_r = normal_stage(tf, tin, model, dz, dn, theta, rc, tc, xc, x_rail, ir,
                                                            kappa_w, kappa_r)
-    # --- creep: Kalker + Shen-Hedrick-Elkins, quasi-static (the static solve; the batch kernel sets
-    # fx, fy, mz and the forces by kernels.tangential's law, from these creepages);
+        law = patch_law(tf, tin, N, a, b)
+    # --- creep: the patch's linear law + Shen-Hedrick-Elkins, quasi-static (the static solve; the
+    # batch kernel sets fx, fy, mz and the forces by kernels.tangential's law, from these creepages);
     # the patch force on the wheel F = N n_c + F_x e_X + F_y t2
     xi_x, xi_y, xi_sp = creepages(tf, Xc, Yc, Zc, ncY, ncZ, Yw, Zw, lx, ly, lz, vY, vZ, vphi, vpsi, V, rvY, rvZ)
     fx = 0.0
     fy = 0.0
     mz = 0.0
     if quasi_static_creep == 1:
-        fx, fy, mz = creep_forces(tf, tin, N, a, b, xi_x, xi_y, xi_sp)
+        fx, fy, mz = creep_forces(tf, N, law, xi_x, xi_y, xi_sp)
     t2y = ncZ
     t2z = -ncY
     FX = fx
@@ -896,6 +938,8 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
     out[i_case, side, slot, C["pos_y"]] = Yc
     out[i_case, side, slot, C["pos_z"]] = Zc
     out[i_case, side, slot, C["x_rail"]] = x_rail
+    for q in ti.static(range(creep_law.N_LAW)):
+        out[i_case, side, slot, C[CREEP_LAW_FIELDS[q]]] = law[q]
 
 
 @ti.func

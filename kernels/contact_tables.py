@@ -42,6 +42,10 @@ S = {name: i for i, name in enumerate(STATE_FIELDS)}
 N_STATE = len(STATE_FIELDS)
 
 # ---------------------------------------------------------------- per-contact outputs
+#: the patch's linear creep law (kernels.creep_law), the last fields of a contact: f11, f22 (N),
+#: f23 (N m), f33 (N m^2), f13 (N m), f31 (N m), f32 (N m) and the relaxation length (m)
+CREEP_LAW_FIELDS = ("creep_f11", "creep_f22", "creep_f23", "creep_f33", "creep_f13", "creep_f31", "creep_f32",
+                    "relaxation_length")
 CONTACT_FIELDS = (
     "x_wheel",            # lateral position on the wheel profile (m, from its rolling circle)
     "rolling_radius",     # m
@@ -63,7 +67,7 @@ CONTACT_FIELDS = (
     "force_x", "force_y", "force_z",             # total contact force on the wheel, track frame
     "pos_x", "pos_y", "pos_z",                   # contact point, track frame (m)
     "x_rail",             # lateral position on the rail profile (m)
-)
+) + CREEP_LAW_FIELDS
 C = {name: i for i, name in enumerate(CONTACT_FIELDS)}
 N_CONTACT_FIELDS = len(CONTACT_FIELDS)
 MAX_CONTACTS = 4

@@ -1,4 +1,4 @@
-"""Tangential contact in the batch kernel: Kalker's creep with a relaxation length, valid down to standstill (Taichi functions).
+"""Tangential contact in the batch kernel: linear creep with a relaxation length, valid down to standstill (Taichi functions).
 
 Kalker's linear theory with Shen–Hedrick–Elkins saturation (docs/physics.md §7.2–§7.3,
 :mod:`kernels.contact`) relates the creep force to the creepage xi = (slip velocity) / V. Made
@@ -19,8 +19,13 @@ and wheel-rail dynamics (docs/physics.md §7.5), whose steady state is Kalker's 
   simplified theory: a stuck patch shifted rigidly by u carries pi a b u / L_j, L_j = 8 a / (3 G C_jj)
   (Kalker 1982, the FASTSIM flexibilities), i.e. k_j = 3 pi G b C_jj / 8 = f_jj / L with the
   relaxation length L = 8 a / (3 pi) the same for both directions;
-* so in steady rolling (constant dv) u -> L dv / V and F -> -f_jj dv / V: exactly Kalker's linear
-  law, whatever V (at 300 km/h the lag L / V is 60 microseconds: the maxima of a 0.3 g El Centro
+* Model 5's non-elliptic patches carry FASTSIM's linear law on their strips instead
+  (:func:`kernels.creep_law.strip_law`): f_jj from the strips' half-lengths, spin couplings of an
+  asymmetric patch (f13, f31), and L = sum a_j^2 ds / sum a_j ds, the same ratio of linear
+  coefficient to rigid-shift stiffness (8 a / (3 pi) on an ellipse); each patch's law comes with
+  its contact (:mod:`kernels.creep_law`, written by kernels.contact.write_contact);
+* so in steady rolling (constant dv) u -> L dv / V and F -> -f_jj dv / V: exactly the patch's linear
+  law (Kalker's on a Hertz patch), whatever V (at 300 km/h the lag L / V is 60 microseconds: the maxima of a 0.3 g El Centro
   run move by less than 0.1 %, near derailment more, docs/physics.md §7.5); at V = 0 the law is a
   spring that holds a body below the friction limit;
 * the force is saturated by Shen–Hedrick–Elkins like Kalker's, and u is held at the full-slip
@@ -29,24 +34,22 @@ and wheel-rail dynamics (docs/physics.md §7.5), whose steady state is Kalker's 
   SHE's cubic rises to mu N with zero slope as Mindlin's curve does; Johnson, *Contact Mechanics*,
   1985, §7.2). Sliding therefore takes exactly mu N, opposite the elastic shift.
 
-Spin: Kalker's rolling spin terms (f23, f33) enter with the weight min(V / spin_fade_speed, 1), so a
-standing wheelset's pivot rate carries no spin force. The static solve (kernels.contact), which has
+Spin: the rolling spin terms (f13, f23, f33, and the moment M_z altogether) enter with the weight
+min(V / spin_fade_speed, 1), so a standing wheelset's pivot rate carries no spin force. The static solve (kernels.contact), which has
 no history, keeps the quasi-static law of §7.2–§7.3.
 
 The update is semi-implicit: u at a step is advanced with that step's slip velocity (the exact
 solution of the relaxation equation over dt for a constant dv), and the force uses the new u.
 """
 
-import math
-
 import taichi as ti
 
-from kernels.contact import kalker_coefficients, she_factor
-from kernels.contact_tables import C, PF
+from kernels import creep_law
+from kernels.contact import she_factor
+from kernels.contact_tables import C, CREEP_LAW_FIELDS, PF
+from kernels.creep_law import RELAXATION_PER_SEMI_AXIS  # noqa: F401 - one home; tests read it here
 from kernels.layout import TANGENTIAL_SLOTS, TS_HELD, TS_UX, TS_UY, TS_X_WHEEL, tangential_state
 
-#: relaxation length over the rolling semi-axis, L = 8 a / (3 pi) (module docstring)
-RELAXATION_PER_SEMI_AXIS = 8.0 / (3.0 * math.pi)
 #: the elastic shift is held at the displacement where SHE saturates: |k u| <= SLIP_RATIO mu N
 SLIP_RATIO = 3.0
 #: relaxation steps V dt / L below which the update is the plain u + dv dt (no exp(-0) round-off)
@@ -75,33 +78,36 @@ def cap_shift(ux, uy, kx, ky, cap):
 
 
 @ti.func
-def transient_patch(ux, uy, dvx, dvy, xi_sp, V, N, mu, a, f11, f22, f23, f33, v_spin, dt):
+def transient_patch(ux, uy, dvx, dvy, xi_sp, V, N, mu, law, v_spin, dt):
     """The tangential law of one patch (module docstring).
 
     ux, uy: elastic shift (m) before the step; dvx, dvy: slip velocity of the wheel over the rail
     (m/s, contact frame e_X, t2); xi_sp: Kalker's spin creepage (1/m, :func:`kernels.contact
-    .creepages`); V: rolling speed; N: normal force; mu: friction coefficient; a: rolling
-    semi-axis; f_ij: Kalker's coefficients (docs/physics.md §7.2); v_spin: the speed below which
-    the spin terms fade out; dt: time step.
+    .creepages`); V: rolling speed; N: normal force; mu: friction coefficient; law: the patch's
+    linear creep law (:mod:`kernels.creep_law`: Kalker's coefficients on a Hertz patch, FASTSIM's
+    on Model 5's strips) with its relaxation length L; v_spin: the speed below which the spin
+    terms fade out; dt: time step.
     Returns the new shift (ux, uy) and the saturated forces (fx, fy, mz) on the wheel."""
     fx = 0.0
     fy = 0.0
     mz = 0.0
     ux_new = 0.0
     uy_new = 0.0
-    if N > 0.0 and a > 0.0:
-        L = RELAXATION_PER_SEMI_AXIS * a
+    L = law[creep_law.RELAXATION]
+    if N > 0.0 and L > 0.0:
+        f11 = law[creep_law.F11]
         kx = f11 / L
-        ky = f22 / L
+        ky = law[creep_law.F22] / L
         ux_new = relax(ux, dvx, V, L, dt)
         uy_new = relax(uy, dvy, V, L, dt)
         ux_new, uy_new = cap_shift(ux_new, uy_new, kx, ky, SLIP_RATIO * mu * N)
         r = ti.min(V / v_spin, 1.0)
         # the spring force of the stuck patch, with the rolling spin terms (in steady rolling
-        # u_y / L = xi_y: Kalker's F_y = -f22 xi_y - f23 xi_sp, M_z = f23 xi_y - f33 xi_sp)
-        fx = -kx * ux_new
-        fy = -ky * uy_new - r * f23 * xi_sp
-        mz = r * (f23 * uy_new / L - f33 * xi_sp)
+        # u / L = xi: the law's F_x = -f11 xi_x + f13 xi_sp, F_y = -f22 xi_y - f23 xi_sp,
+        # M_z = f31 xi_x + f32 xi_y - f33 xi_sp; Kalker's on a Hertz patch, f13 = f31 = 0, f32 = f23)
+        fx = -kx * ux_new + r * law[creep_law.F13] * xi_sp
+        fy = -ky * uy_new - r * law[creep_law.F23] * xi_sp
+        mz = r * (law[creep_law.F32] * uy_new / L + law[creep_law.F31] * ux_new / L - law[creep_law.F33] * xi_sp)
         eps = she_factor(ti.sqrt(fx * fx + fy * fy), mu * N)
         fx *= eps
         fy *= eps
@@ -135,7 +141,7 @@ def matched_shift(case_state_f: ti.template(), i, k, side, xw):
 
 
 @ti.func
-def wheel_tangential(tf: ti.template(), tin: ti.template(), cout: ti.template(), case_state_f: ti.template(),
+def wheel_tangential(tf: ti.template(), cout: ti.template(), case_state_f: ti.template(),
                      i, ic, k, side, nc, V, dt):
     """Replace the quasi-static creep forces of the nc patches of wheel ``side`` of wheelset k
     (case i, contact row ic; written by kernels.contact.write_contact) by the transient law, and
@@ -149,21 +155,14 @@ def wheel_tangential(tf: ti.template(), tin: ti.template(), cout: ti.template(),
     for s in ti.static(range(TANGENTIAL_SLOTS)):
         if s < nc:
             N = cout[ic, side, s, C["normal_force"]]
-            a = cout[ic, side, s, C["semi_axis_rolling"]]
-            b = cout[ic, side, s, C["semi_axis_lateral"]]
+            law = ti.Vector([cout[ic, side, s, C[CREEP_LAW_FIELDS[q]]] for q in ti.static(range(creep_law.N_LAW))])
             xi_x = cout[ic, side, s, C["creep_x"]]
             xi_y = cout[ic, side, s, C["creep_y"]]
             xi_sp = cout[ic, side, s, C["creep_spin"]]
             xw = cout[ic, side, s, C["x_wheel"]]
             ux, uy = matched_shift(case_state_f, i, k, side, xw)
-            f11 = 0.0
-            f22 = 0.0
-            f23 = 0.0
-            f33 = 0.0
-            if N > 0.0 and b > 0.0:
-                f11, f22, f23, f33 = kalker_coefficients(tf, tin, a, b)
-            ux, uy, fx, fy, mz = transient_patch(ux, uy, xi_x * Vc, xi_y * Vc, xi_sp, V, N, mu, a,
-                                                 f11, f22, f23, f33, tf[PF["spin_fade_speed"]], dt)
+            ux, uy, fx, fy, mz = transient_patch(ux, uy, xi_x * Vc, xi_y * Vc, xi_sp, V, N, mu, law,
+                                                 tf[PF["spin_fade_speed"]], dt)
             th = cout[ic, side, s, C["contact_angle"]]
             ncY = -sigma * ti.sin(th)
             ncZ = ti.cos(th)

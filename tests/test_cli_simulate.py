@@ -59,5 +59,7 @@ def test_simulate_at_speed_0_names_the_standstill_law(tmp_path):
                 "--out", str(tmp_path / "sim"), "--json")
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    assert out["tangential_law"] == {"law": "kalker_relaxation_she", "standstill": True, "spin_fade_below_mps": 10.0}
+    assert out["tangential_law"] == {"law": "kalker_relaxation_she", "standstill": True, "spin_fade_below_mps": 10.0,
+                                     "linear_coefficients": {"models_1_4": "kalker_hertz_ellipse",
+                                                             "model_5": "fastsim_strips"}}
     assert not out["cases"][0]["diverged"]

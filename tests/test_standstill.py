@@ -10,7 +10,7 @@ import pytest
 import taichi as ti
 
 from fragility.units import G_MPS2
-from kernels import tangential
+from kernels import creep_law, tangential
 
 #: a loaded tread patch (docs/physics.md §7.2, sanity numbers: N = 70 kN, a/b = 0.61)
 A, F11, F22, F23, F33 = 5.13e-3, 1.34e7, 1.09e7, 2.39e4, 2.47e2
@@ -32,8 +32,8 @@ def _block_on_plane(alpha: ti.f64, mass: ti.f64, V: ti.f64, n_steps: ti.i32, out
         ux = 0.0
         uy = 0.0
         for n in range(n_steps):
-            ux, uy, fx, fy, mz = tangential.transient_patch(ux, uy, 0.0, v, 0.0, V, N, MU, A,
-                                                            F11, F22, F23, F33, V_SPIN, DT)
+            ux, uy, fx, fy, mz = tangential.transient_patch(ux, uy, 0.0, v, 0.0, V, N, MU,
+                                                            creep_law.kalker_law(A, F11, F22, F23, F33), V_SPIN, DT)
             v += DT * (g * ti.sin(alpha) + fy / mass)
             y += DT * v
             out[n, 1] = y
@@ -105,8 +105,8 @@ def _steady_kernel(V: ti.f64, dv: ti.f64, N: ti.f64, out: ti.types.ndarray(dtype
         uy = 0.0
         fy = 0.0
         for n in range(20000):
-            ux, uy, fx, fy, mz = tangential.transient_patch(ux, uy, 0.0, dv, 0.0, V, N, MU, A,
-                                                            F11, F22, F23, F33, V_SPIN, DT)
+            ux, uy, fx, fy, mz = tangential.transient_patch(ux, uy, 0.0, dv, 0.0, V, N, MU,
+                                                            creep_law.kalker_law(A, F11, F22, F23, F33), V_SPIN, DT)
         out[0] = fy
 
 

@@ -30,13 +30,16 @@ def add_arguments(p) -> None:
 
 
 def tangential_law(speed_mps: float) -> dict:
-    """The tangential contact law of the simulator at this speed (docs/physics.md §7.5): Kalker's
-    creep with a relaxation length and Shen–Hedrick–Elkins saturation at every speed; at speed 0 a
-    Coulomb-capped spring (``standstill``), the rolling spin terms faded out below spin_fade_below_mps."""
+    """The tangential contact law of the simulator at this speed (docs/physics.md §7.5): linear
+    creep with a relaxation length and Shen–Hedrick–Elkins saturation at every speed, the linear
+    coefficients Kalker's on the Hertz ellipse of Models 1–4 and FASTSIM's on Model 5's strips
+    (§13); at speed 0 a Coulomb-capped spring (``standstill``), the rolling spin terms faded out
+    below spin_fade_below_mps."""
     from kernels.contact_tables import SPIN_FADE_SPEED_MPS
 
     return {"law": "kalker_relaxation_she", "standstill": speed_mps == 0.0,
-            "spin_fade_below_mps": SPIN_FADE_SPEED_MPS}
+            "spin_fade_below_mps": SPIN_FADE_SPEED_MPS,
+            "linear_coefficients": {"models_1_4": "kalker_hertz_ellipse", "model_5": "fastsim_strips"}}
 
 
 def run(args) -> int:
