@@ -17,8 +17,9 @@ import pytest
 
 pytest.importorskip("taichi")
 
-from kernels import contact, kik_piotrowski as kp, profiles, wheelset_statics  # noqa: E402
-from kernels.contact_tables import Assembly, C, S, build_tables, zero_states  # noqa: E402
+from _model5_states import placed_states  # noqa: E402
+from kernels import contact, kik_piotrowski as kp, profiles  # noqa: E402
+from kernels.contact_tables import Assembly, C, build_tables  # noqa: E402
 
 #: static states of the left wheel (y m, roll rad, depth below first touch m): tread centred, tread
 #: 3 mm, tread 6 mm rolled, throat and root as one zone (9.1 mm), flange flank at 9.5 and 10 mm
@@ -32,13 +33,7 @@ def both():
     """NumPy Model 5 on its fine tables and the Taichi Model 5 (and Model 4) on the kernels' tables."""
     fine = build_tables(profiles.lma_wheel(), profiles.chn60_rail(), Assembly(), wheel_step_mm=kp.WHEEL_STEP_MM)
     coarse = build_tables(profiles.lma_wheel(), profiles.chn60_rail(), Assembly())
-    states = []
-    for y, roll, depth in STATES.values():
-        st = zero_states(1)[0]
-        st[S["y"]], st[S["roll"]] = y, roll
-        st[S["z"]] = wheelset_statics.touch_height(fine, y, roll)[0] - depth
-        states.append(st)
-    states = np.array(states)
+    states = placed_states(fine, STATES)
     ref = [kp.wheel_patches(fine, st, 0) for st in states]
     return ref, contact.solve_static(coarse, states, 5), contact.solve_static(coarse, states, 4)
 
@@ -237,3 +232,18 @@ def test_models_against_model5_table_takes_medians_and_leaves_derailed_pairs_out
     assert r["max_qp_vs_m5"] == pytest.approx(np.median([0.60 / 0.50 - 1, 0.44 / 0.40 - 1]))
     assert r["max_dpp_vs_m5"] == 0.0
     assert r["flange_fn_kN"] == 41.0 and r["flange_fn_kN_m5"] == 51.0
+
+
+def test_models_against_model5_markdown_marks_a_pair_with_no_sample_left():
+    """A model whose every sample derails (or Model 5's) has nothing to compare: the README table
+    says so in words, with dashes, instead of printing nan."""
+    import pandas as pd
+
+    from fragility.validation.model5_reference import against_model5, markdown
+
+    rows = [{"wheel_profile": "lma", "rail_profile": "60n", "model": m, "irregularity_seed": 0, "derailed": m == 1,
+             "max_qp": 0.5, "max_dpp": 0.4, "max_sum_q_kN": 40.0, "flange_fn_kN": 5.0} for m in (1, 2, 3, 4, 5)]
+    table = markdown(against_model5(pd.DataFrame(rows)))
+    assert "nan" not in table
+    assert "| lma/60n | 1 | — | — | — | — | 0 (every sample derails under Model 1 or 5) |" in table
+    assert "| lma/60n | 4 | +0.0 % | +0.0 % | +0.0 % | 5.0 / 5.0 | 1 |" in table

@@ -18,8 +18,9 @@ pytest.importorskip("taichi")
 
 import taichi as ti  # noqa: E402
 
-from kernels import contact, creep_law, hertz, kik_piotrowski as kp, profiles, tangential, wheelset_statics  # noqa: E402
-from kernels.contact_tables import C, CREEP_LAW_FIELDS, Assembly, S, build_tables, zero_states  # noqa: E402
+from _model5_states import placed_states  # noqa: E402
+from kernels import contact, creep_law, hertz, kik_piotrowski as kp, profiles, tangential  # noqa: E402
+from kernels.contact_tables import C, CREEP_LAW_FIELDS, Assembly, build_tables  # noqa: E402
 
 ASM = Assembly()
 G = ASM.young_Pa / (2.0 * (1.0 + ASM.poisson))
@@ -118,13 +119,7 @@ def patches():
     """The NumPy reference patches (0.05 mm samples) and the Taichi kernel's Model 5 contacts."""
     wheel, rail = profiles.lma_wheel(), profiles.chn60_rail()
     fine = build_tables(wheel, rail, ASM, wheel_step_mm=kp.WHEEL_STEP_MM)
-    states = []
-    for y, roll, depth in STATES.values():
-        st = zero_states(1)[0]
-        st[S["y"]], st[S["roll"]] = y, roll
-        st[S["z"]] = wheelset_statics.touch_height(fine, y, roll)[0] - depth
-        states.append(st)
-    states = np.array(states)
+    states = placed_states(fine, STATES)
     return [kp.wheel_patches(fine, st, 0) for st in states], contact.solve_static(build_tables(wheel, rail, ASM),
                                                                                   states, 5)
 

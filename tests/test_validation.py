@@ -149,3 +149,18 @@ def test_validate_help_lists_the_flags():
     res = subprocess.run([sys.executable, "-m", "fragility", "validate", "--help"], capture_output=True, text=True, check=False,
                          timeout=60)
     assert res.returncode == 0 and "--json" in res.stdout and "--out" in res.stdout
+
+
+def test_flange_state_figure_says_why_it_is_empty_when_case_b_never_reaches_the_flange():
+    """A short run whose leading wheelset stays on its tread has no flange-region force to replay
+    (seed Fig. 15): the figure says so in both panels instead of drawing two blank axes."""
+    import pandas as pd
+
+    from fragility.validation.figures import flange_state_figure
+    from fragility.validation.runs import ValidationRuns
+
+    table = pd.DataFrame({"case_id": [7], "group": ["b"], "model": [2], "irregularity_seed": [0]})
+    tread_only = pd.DataFrame({"t": [0.0, 0.1], "fn_z2_w1l": [0.0, 0.0], "fn_z2_w1r": [0.0, 0.0]})
+    fig = flange_state_figure(ValidationRuns(cases=table, table=table, histories={7: tread_only}), tables=None)
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert len(texts) == 2 and all("no flange-region (zone 2) contact" in t for t in texts)

@@ -149,6 +149,11 @@ def flange_state_figure(runs, tables):
                 best = (float(fn.max()), cid, side, wheel, int(np.argmax(fn)))
     fig, axes = new_figure("case_snapshot", 1, 2)
     if best is None or best[0] <= 0.0:
+        why = (f"no flange-region (zone 2) contact on the leading wheelset in case b under Model {source}"
+               " in this run:\nnothing to replay (the full 12 s of El Centro reach the flange)")
+        for ax in axes[0]:
+            ax.text(0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.3")
+            ax.set_axis_off()
         return fig
     _, cid, side, wheel, k = best
     row = h[cid].iloc[k]

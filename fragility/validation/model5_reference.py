@@ -73,9 +73,14 @@ def markdown(rows: pd.DataFrame) -> str:
     lines = ["| pair | model | Q/P vs M5 | ΔP/P vs M5 | ΣQ vs M5 | flange F_N, model / M5 (kN) | samples |",
              "|---|---|---|---|---|---|---|"]
     for r in rows.to_dict("records"):
-        cells = " | ".join(f"{100 * r[f'{q}_vs_m5']:+.1f} %" for q in INDICES)
-        lines.append(f"| {r['wheel']}/{r['rail']} | {r['model']} | {cells} | "
-                     f"{r['flange_fn_kN']:.1f} / {r['flange_fn_kN_m5']:.1f} | {r['samples']} |")
+        if r["samples"] == 0:            # every sample derailed under Model k or Model 5: nothing to compare
+            cells = " | ".join(["—"] * (len(INDICES) + 1))
+            count = f"0 (every sample derails under Model {r['model']} or 5)"
+        else:
+            cells = " | ".join([*(f"{100 * r[f'{q}_vs_m5']:+.1f} %" for q in INDICES),
+                                f"{r['flange_fn_kN']:.1f} / {r['flange_fn_kN_m5']:.1f}"])
+            count = str(r["samples"])
+        lines.append(f"| {r['wheel']}/{r['rail']} | {r['model']} | {cells} | {count} |")
     return "\n".join(lines)
 
 
