@@ -41,8 +41,9 @@ CORES = 2
 
 
 def _cpu_s() -> float:
-    t = os.times()
-    return t.user + t.system
+    """The process's CPU time (s), all threads: clock_gettime's resolution (os.times counts 10 ms
+    ticks, 5 % of a cheap row's 0.2 s)."""
+    return time.process_time()
 
 
 def main(argv=None) -> int:
