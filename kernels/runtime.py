@@ -23,6 +23,15 @@ Every module that launches a kernel calls :func:`init` first; repeated calls are
 * Asked for ``arch=ti.cuda`` where no CUDA device (or driver) exists, ``ti.init`` warns and runs
   on the CPU. :func:`init` refuses instead (:class:`ArchUnavailableError`), checking both before
   and after ``ti.init``, so a process never believes it is on a GPU when it is not.
+* Its Python front end (the AST pass that turns a kernel's source into IR, run at every start: the
+  offline cache skips only what follows) formats a source-position message for every expression
+  node it builds, with ``textwrap`` and a caret line under the source (``get_pos_info``): 68 281
+  calls for the batch kernel, 1.9-3.0 s of a 6.5-9.2 s warm start on this machine. They serve
+  only as the text of compile errors in kernel code. :func:`cheap_source_positions` makes them the
+  message's first line (file, line, function), without the caret lines (the fix the Quadrants
+  fork of Taichi made upstream, pull request 857). The IR is the same but for the error text its
+  statements carry, so the offline cache keys change once. Measured 2026-12-22, back to back:
+  ``fragility simulate --model 4 --duration-s 0.01`` from a warm cache, 5.96 s -> 4.25 s.
 * The offline cache lives in ``~/.cache/taichi/ticache``; ``ti.init`` reads the environment
   variable ``TI_OFFLINE_CACHE_FILE_PATH`` for another folder (the benchmark's cold start uses an
   empty one).
@@ -103,7 +112,26 @@ def init(arch: str | None = None, threads: int | None = None) -> str:
         raise ArchUnavailableError("Taichi could not start on the CUDA GPU (it fell back to the CPU)")
     _state["arch"] = arch
     single_threaded_blas()
+    cheap_source_positions()
     return arch
+
+
+def cheap_source_positions() -> bool:
+    """Make Taichi 1.7.4's per-node source-position message its cheap first line (module
+    docstring): ``File "...", line N, in fn:``. Returns whether it applied (only on the pinned
+    1.7.4, whose ASTTransformerContext.get_pos_info builds the full caret message)."""
+    import taichi as ti
+    from taichi.lang.ast import ast_transformer_utils as utils
+
+    context = getattr(utils, "ASTTransformerContext", None)
+    if tuple(ti.__version__) != (1, 7, 4) or context is None or not hasattr(context, "get_pos_info"):
+        return False
+
+    def get_pos_info(self, node):
+        return f'File "{self.file}", line {node.lineno + self.lineno_offset}, in {self.func.func.__name__}:\n'
+
+    context.get_pos_info = get_pos_info
+    return True
 
 
 def single_threaded_blas() -> None:
