@@ -47,7 +47,6 @@ import taichi as ti
 from kernels import creep_law
 from kernels.contact import she_factor
 from kernels.contact_tables import C, CREEP_LAW_FIELDS, PF
-from kernels.creep_law import RELAXATION_PER_SEMI_AXIS  # noqa: F401 - one home; tests read it here
 from kernels.layout import TANGENTIAL_SLOTS, TS_HELD, TS_UX, TS_UY, TS_X_WHEEL, tangential_state
 
 #: the elastic shift is held at the displacement where SHE saturates: |k u| <= SLIP_RATIO mu N

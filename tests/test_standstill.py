@@ -57,7 +57,7 @@ def test_block_below_the_friction_angle_sticks(taichi_ready, tan_alpha):
     3 mu N / k_y; its velocity decays to zero (it does not creep like a viscous law)."""
     alpha = np.arctan(tan_alpha)
     y, v, fy = block(alpha)
-    k = F22 / (tangential.RELAXATION_PER_SEMI_AXIS * A)
+    k = F22 / (creep_law.RELAXATION_PER_SEMI_AXIS * A)
     N = 1000.0 * G_MPS2 * np.cos(alpha)
     # bounded: micrometres (set down unstrained, the undamped contact spring overshoots and may slip
     # a few full-slip displacements 3 mu N / k_y in the first cycles), not the centimetres of sliding

@@ -92,21 +92,15 @@ def flange_region_rows(runs) -> list:
             "compressions differ by 1/cos²θ ≤ 1.5 (seed Eqs. 3–4); the seed's ratio 2.24 corresponds to θ ≈ 48°.")
     why = geom.format(seed_fn=sv.FLANGE_REGION["fn_m2_kN"], fn=m2["fn_kN"])
     w = sv.FLANGE_REGION_WHERE
-    rows = _keep([
-        ((2,), compare("flange region", "max δ flange region, Model 2", m2["delta_mm"], sv.FLANGE_REGION["delta_m2_mm"],
-                       "mm", w, why_gap=why)),
-        ((3,), compare("flange region", "max δ flange region, Model 3", m3["delta_mm"], sv.FLANGE_REGION["delta_m3_mm"],
-                       "mm", w, why_gap=why)),
-        ((2, 3), compare("flange region", "δ ratio Model 2 / Model 3", ratio(m2["delta_mm"], m3["delta_mm"]),
-                         sv.FLANGE_REGION["delta_ratio"], "-", w, why_gap=why)),
-        ((2,), compare("flange region", "max F_N flange region, Model 2", m2["fn_kN"], sv.FLANGE_REGION["fn_m2_kN"],
-                       "kN", w, why_gap=why)),
-        ((3,), compare("flange region", "max F_N flange region, Model 3", m3["fn_kN"], sv.FLANGE_REGION["fn_m3_kN"],
-                       "kN", w, why_gap=why)),
-        ((2, 3), compare("flange region", "F_N ratio Model 2 / Model 3", ratio(m2["fn_kN"], m3["fn_kN"]),
-                         sv.FLANGE_REGION["fn_ratio"], "-", w, why_gap=why)),
-    ], runs)
-    return rows
+    seed = sv.FLANGE_REGION
+    rows = []
+    for key, symbol, unit, seed_key in (("delta_mm", "δ", "mm", "delta"), ("fn_kN", "F_N", "kN", "fn")):
+        for model, m in ((2, m2), (3, m3)):
+            rows.append(((model,), compare("flange region", f"max {symbol} flange region, Model {model}", m[key],
+                                           seed[f"{seed_key}_m{model}_{unit}"], unit, w, why_gap=why)))
+        rows.append(((2, 3), compare("flange region", f"{symbol} ratio Model 2 / Model 3", ratio(m2[key], m3[key]),
+                                     seed[f"{seed_key}_ratio"], "-", w, why_gap=why)))
+    return _keep(rows, runs)
 
 
 def flange_region_per_sample(runs, models=(1, 2, 3, 4, 5)) -> list:
