@@ -20,15 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from fragility.validation import metrics
-
-
-def _ids(table, group, model=None, seed=None):
-    sel = table["group"] == group
-    if model is not None:
-        sel &= table["model"] == model
-    if seed is not None:
-        sel &= table["irregularity_seed"] == seed
-    return list(table.loc[sel, "case_id"])
+from fragility.validation.runs import case_ids
 
 
 def _models(table, group) -> list[int]:
@@ -41,7 +33,7 @@ def stiffness_figure(runs):
     fig, axes = new_figure("case_lift")
     series = {}
     for m in [m for m in (1, 4, 5) if m in _models(runs.table, "a")]:
-        for cid in _ids(runs.table, "a", m):
+        for cid in case_ids(runs.table, "a", m):
             h = runs.histories[cid]
             k = h["k_z1_w1l"].to_numpy() / 1e10
             series[m] = (h["t"].to_numpy(), np.where(h["fn_z1_w1l"].to_numpy() > 0, k, np.nan))
@@ -57,7 +49,7 @@ def flange_figure(runs):
     run = _models(t, "b")
     drawn = [m for m in (2, 3, 5) if m in run] or run
     best, best_fn = None, -1.0
-    for cid in _ids(t, "b", drawn[0]) if drawn else ():
+    for cid in case_ids(t, "b", drawn[0]) if drawn else ():
         cols = metrics.zone_columns("fn", 2)
         v = h[cid][cols].to_numpy()
         if v.max() > best_fn:
@@ -70,7 +62,7 @@ def flange_figure(runs):
     seed = int(t.loc[t["case_id"] == cid2, "irregularity_seed"].iloc[0])
     d, f = {}, {}
     for m in drawn:
-        for cid in _ids(t, "b", m, seed):
+        for cid in case_ids(t, "b", m, seed):
             hh = h[cid]
             d[m] = (hh["t"].to_numpy(), hh[f"delta_z2_{wheel}"].to_numpy() * 1e3)
             f[m] = (hh["t"].to_numpy(), hh[f"fn_z2_{wheel}"].to_numpy() / 1e3)
@@ -142,7 +134,7 @@ def flange_state_figure(runs, tables):
     t, h = runs.table, runs.histories
     best = None
     source = 2 if 2 in _models(t, "b") else min([m for m in _models(t, "b") if m != 5], default=2)
-    for cid in _ids(t, "b", source):
+    for cid in case_ids(t, "b", source):
         for side, wheel in enumerate(("w1l", "w1r")):
             fn = h[cid][f"fn_z2_{wheel}"].to_numpy()
             if len(fn) and (best is None or fn.max() > best[0]):

@@ -27,6 +27,7 @@ import pandas as pd
 
 from fragility.validation import metrics
 from fragility.validation.comparison import GAP_THRESHOLD, relative_difference
+from fragility.validation.runs import case_ids
 
 REFERENCE = 5
 HERTZIAN = (1, 2, 3, 4)
@@ -63,15 +64,8 @@ def _finite(value) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _ids(table: pd.DataFrame, group: str, model: int, seeds=None) -> list:
-    sel = (table["group"] == group) & (table["model"] == model)
-    if seeds is not None:
-        sel &= table["irregularity_seed"].isin(list(seeds))
-    return list(table.loc[sel, "case_id"])
-
-
-def _median_k(histories: dict, case_ids, zone: int, wheels=metrics.WHEELS) -> float | None:
-    k = metrics.active_stiffness(histories, case_ids, zone, wheels=wheels) if case_ids else np.zeros(0)
+def _median_k(histories: dict, ids, zone: int, wheels=metrics.WHEELS) -> float | None:
+    k = metrics.active_stiffness(histories, ids, zone, wheels=wheels) if ids else np.zeros(0)
     return float(np.median(k)) if len(k) else None
 
 
@@ -86,9 +80,9 @@ def paired_seeds(table: pd.DataFrame, model: int) -> list[int]:
 def ordinary_rows(runs, models) -> list[ReferenceRow]:
     """Case a: tread K of WS1 left (median while in contact), each model against Model 5."""
     t, h = runs.table, runs.histories
-    ref = _median_k(h, _ids(t, "a", REFERENCE), 1, wheels=("w1l",))
+    ref = _median_k(h, case_ids(t, "a", REFERENCE), 1, wheels=("w1l",))
     return [ReferenceRow("a", "K tread, WS1 left (median while in contact)", "N/m^1.5", m,
-                         _median_k(h, _ids(t, "a", m), 1, wheels=("w1l",)), ref, 1) for m in models]
+                         _median_k(h, case_ids(t, "a", m), 1, wheels=("w1l",)), ref, 1) for m in models]
 
 
 def _seismic_values(runs, model: int, seeds) -> dict:

@@ -20,16 +20,10 @@ import numpy as np
 from fragility.validation import flange_replay, metrics
 from fragility.validation import seed_values as sv
 from fragility.validation.comparison import compare
+from fragility.validation.runs import case_ids
 
 SAMPLE_NOTE = ("The seed shows one irregularity sample of its own; here the value is over {n} samples of the "
                "TB/T 3352-2014 spectrum, so a sample-to-sample spread of this size is expected.")
-
-
-def _ids(table, group, model=None):
-    sel = table["group"] == group
-    if model is not None:
-        sel &= table["model"] == model
-    return list(table.loc[sel, "case_id"])
 
 
 def _median(values) -> float:
@@ -55,9 +49,9 @@ def _keep(rows_by_models, runs) -> list:
 
 def simulated_stiffness_rows(runs) -> list:
     t, h = runs.table, runs.histories
-    k1 = metrics.active_stiffness(h, _ids(t, "a", 1), 1, wheels=("w1l",))
-    k4 = metrics.active_stiffness(h, _ids(t, "a", 4), 1, wheels=("w1l",))
-    k4f = metrics.active_stiffness(h, _ids(t, "b", 4), 2)
+    k1 = metrics.active_stiffness(h, case_ids(t, "a", 1), 1, wheels=("w1l",))
+    k4 = metrics.active_stiffness(h, case_ids(t, "a", 4), 1, wheels=("w1l",))
+    k4f = metrics.active_stiffness(h, case_ids(t, "b", 4), 2)
     n_f = len(k4f)
     return _keep([
         ((1,), compare("stiffness (simulated)", "K tread, Model 1, ordinary running, WS1 left (median)", _median(k1), 11.52e10,
@@ -82,8 +76,8 @@ def simulated_stiffness_rows(runs) -> list:
 
 def flange_region_rows(runs) -> list:
     t, h = runs.table, runs.histories
-    m2 = metrics.flange_region_maxima(h, _ids(t, "b", 2))
-    m3 = metrics.flange_region_maxima(h, _ids(t, "b", 3))
+    m2 = metrics.flange_region_maxima(h, case_ids(t, "b", 2))
+    m3 = metrics.flange_region_maxima(h, case_ids(t, "b", 3))
     def ratio(a, b):
         return a / b if b > 0 else None
 
@@ -155,7 +149,7 @@ def delta_range_rows(runs) -> tuple[list, dict]:
 
 def _model4_spike(runs) -> str | None:
     """A sentence fragment on Model 4's isolated tread-stiffness spikes in case b, or None without any."""
-    k = metrics.active_stiffness(runs.histories, _ids(runs.table, "b", 4), 1)
+    k = metrics.active_stiffness(runs.histories, case_ids(runs.table, "b", 4), 1)
     if not len(k) or k.max() < 3.0 * np.median(k):
         return None
     return (f"tread K reaches {k.max():.3g} N/m^1.5 at isolated recorded instants against a median of "
@@ -321,7 +315,7 @@ def findings_rows(runs, two: dict | None = None) -> list:
     if not len(b):
         return []
     mc = {int(m): int(sub["max_contacts"].max()) for m, sub in b.groupby("model")}
-    fn = {m: metrics.flange_region_maxima(h, _ids(t, "b", m))["fn_kN"] for m in (2, 3)}
+    fn = {m: metrics.flange_region_maxima(h, case_ids(t, "b", m))["fn_kN"] for m in (2, 3)}
     cols = metrics.wheel_force_columns()
     run = models_run(runs)
     ranges = metrics.delta_ranges(b, pairs=tuple(_pair(k) for k in sv.DELTA_RANGES if set(_pair(k)) <= run))

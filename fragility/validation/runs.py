@@ -119,6 +119,17 @@ class ValidationRuns:
     wall_s: float = 0.0
 
 
+def case_ids(table: pd.DataFrame, group: str, model: int | None = None, seed: int | None = None) -> list:
+    """The case ids of validation case ``group`` (a, b or c), of one model and one irregularity
+    sample where given."""
+    sel = table["group"] == group
+    if model is not None:
+        sel &= table["model"] == model
+    if seed is not None:
+        sel &= table["irregularity_seed"] == seed
+    return list(table.loc[sel, "case_id"])
+
+
 def case_table(plan: ValidationPlan, sine_files: dict) -> pd.DataFrame:
     """One row per simulation. ``sine_files``: (freq, amplitude) -> record file path."""
     from fragility.records.io import load_record
