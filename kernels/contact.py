@@ -78,7 +78,8 @@ def rail_profile_at(tf: ti.template(), n, x0, dx, oz, odz, x):
     """Rail height and slope at local x (m): cubic Hermite, linear beyond the sampled span.
 
     Table values (sample count, origin, step, block offsets) are passed in, hoisted by the caller."""
-    u = (x - x0) / dx
+    inv_dx = 1.0 / dx
+    u = (x - x0) * inv_dx
     f = 0.0
     fp = 0.0
     inside = 0
@@ -100,14 +101,14 @@ def rail_profile_at(tf: ti.template(), n, x0, dx, oz, odz, x):
         d1 = tf[odz + i + 1] * dx
         f = (2 * t3 - 3 * t2 + 1) * z0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * z1 + (t3 - t2) * d1
         fp = ((6 * t2 - 6 * t) * z0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * z1
-              + (3 * t2 - 2 * t) * d1) / dx
+              + (3 * t2 - 2 * t) * d1) * inv_dx
     return f, fp, inside
 
 
 @ti.func
 def rail_span_flag(n, x0, dx, x):
     """The ``inside`` flag of rail_profile_at at x, without evaluating the profile."""
-    u = (x - x0) / dx
+    u = (x - x0) * (1.0 / dx)
     inside = 1
     if u < 0.0 or u > n - 1:
         inside = 0
@@ -153,13 +154,14 @@ def trace_point(tf: ti.template(), d, r, t, Yw, Zw, lx, ly, lz):
     D = 1.0 - lx * lx
     s = ti.sqrt(ti.max(1.0 - lx * lx * (1.0 + t * t), 0.0))
     rho_x = t * lx
-    rho_y = (-t * lx * lx * ly + lz * s) / D
-    rho_z = (-t * lx * lx * lz - ly * s) / D
+    inv_D = 1.0 / D
+    rho_y = (-t * lx * lx * ly + lz * s) * inv_D
+    rho_z = (-t * lx * lx * lz - ly * s) * inv_D
     X = d * lx + r * rho_x
     Y = Yw + d * ly + r * rho_y
     Z = tf[PF["r0"]] + Zw + d * lz + r * rho_z
-    q = ti.sqrt(1.0 + t * t)
-    return X, Y, Z, (rho_y - t * ly) / q, (rho_z - t * lz) / q
+    inv_q = 1.0 / ti.sqrt(1.0 + t * t)
+    return X, Y, Z, (rho_y - t * ly) * inv_q, (rho_z - t * lz) * inv_q
 
 
 @ti.func
@@ -257,8 +259,9 @@ def scan_sample(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg
     r = r0 + tf[o_h + k]
     t = sigma * tf[o_s + k]
     s_ = ti.sqrt(ti.max(1.0 - lx * lx * (1.0 + t * t), 0.0))
-    rho_y = (-t * lx * lx * ly + lz * s_) / D
-    rho_z = (-t * lx * lx * lz - ly * s_) / D
+    inv_D = 1.0 / D                # loop-invariant in the scan: LLVM hoists it
+    rho_y = (-t * lx * lx * ly + lz * s_) * inv_D
+    rho_z = (-t * lx * lx * lz - ly * s_) * inv_D
     Y = Yw + d * ly + r * rho_y
     Z = r0 + Zw + d * lz + r * rho_z
     Yt = sigma * (Y - rdY) - ry0
@@ -333,8 +336,8 @@ def normal_contact(tf: ti.template(), tin: ti.template(), model, rc, delta, A, B
         K = np.pi * E / (3.0 * (1.0 - nu * nu)) * sf / ti.sqrt(A + B)
     else:
         G = tf[PF["emp_coef"]] * ti.pow(rc, tf[PF["emp_exp"]])
-        K = ti.pow(G, -1.5)
-    N = K * ti.pow(delta, 1.5)
+        K = 1.0 / (G * ti.sqrt(G))
+    N = K * delta * ti.sqrt(delta)
     c0 = ti.pow(3.0 * N * (1.0 - nu * nu) / (2.0 * E * (A + B)), 1.0 / 3.0)
     a = ncoef * c0
     b = mcoef * c0
@@ -802,7 +805,7 @@ def kalker_coefficients(tf: ti.template(), tin: ti.template(), a, b):
     Gs = tf[PF["shear_modulus"]]
     c11, c22, c23, c33 = kalker_lookup(tf, tin, a / b)
     ab = a * b
-    return Gs * ab * c11, Gs * ab * c22, Gs * ti.pow(ab, 1.5) * c23, Gs * ab * ab * c33
+    return Gs * ab * c11, Gs * ab * c22, Gs * ab * ti.sqrt(ab) * c23, Gs * ab * ab * c33
 
 
 @ti.func
@@ -950,9 +953,9 @@ def normal_metric(tf: ti.template(), tin: ti.template(), t, rho_y, rho_z, ly, lz
     A sample whose normal penetration provably stays below the zone's best so far cannot be its
     contact: its Newton solve is skipped (normal_penetration_bound) and -1e30 returned."""
     metric = -1.0e30
-    q = ti.sqrt(1.0 + t * t)
-    nY = (rho_y - t * ly) / q
-    nZ = (rho_z - t * lz) / q
+    inv_q = 1.0 / ti.sqrt(1.0 + t * t)
+    nY = (rho_y - t * ly) * inv_q
+    nZ = (rho_z - t * lz) * inv_q
     ux = -sigma * nY * cg - nZ * sg
     uz = sigma * nY * sg - nZ * cg
     if prune and in_zone == 1 and normal_penetration_bound(tf, tin, f0 - pz, px, ux, uz, nr, rx0, rdx,
