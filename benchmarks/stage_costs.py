@@ -15,9 +15,11 @@ strips on each zone, docs/physics.md §13) instead of Model 4, default search: M
 case-step next to Model 4's in one run (``model5_over_model4``).
 
 The full model is timed under each contact search (fragility.campaign.settings.CONTACT_SEARCHES:
-fast, the default, which ranks zone interiors at block ends and finds each zone's deepest sample
-by a climb and a branch and bound; warm; scan; plain: warm, scan and plain give the same contacts
-to the bit, fast gave them too on every pose benchmarks/contact_accuracy.py replays), each row
+tracked, the default, which finds a provably concave warm window's one zone from the last step's
+choice (kernels.contact.zone_track); fast, which ranks zone interiors at block ends and finds each
+zone's deepest sample by a climb and a branch and bound; warm; scan; plain: tracked, warm, scan
+and plain give the same contacts to the bit, fast gave them too on every pose
+benchmarks/contact_accuracy.py replays), each row
 with the wheel samples its searches evaluated per wheel and step (``samples_per_search``, the
 search's work counted, which the machine's load does not move);
 ``full_over_contact_off`` is each one's case-step over that of the model with its contact off

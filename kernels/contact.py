@@ -12,7 +12,10 @@ contacts are scanned while a bound on the motion since (``pose_change_bound``) p
 outside can touch; the same bits again. With coarse zones (the fast search) a zone's inside is
 ranked at the ends of blocks that provably penetrate throughout and its deepest sample found by a
 climb and a branch and bound (``block_test``, ``zone_deepest``; docs/design.md, the contact
-searches).
+searches). With tracked zones, a warm window whose local-vertical gap is provably concave
+(kernels.window_concavity) holds one zone, whose deepest sample is found from the last step's
+choice by ranking its neighbours until the gap's fall bounds every other sample below it
+(``zone_track``); the same bits again.
 On top of it come the tangential forces:
 
 * creepages from the wheelset's motion: the velocity of the wheel material point at the contact,
@@ -40,6 +43,7 @@ import taichi as ti
 from kernels import creep_law
 from kernels import kik_piotrowski_ti as kp
 from kernels import runtime
+from kernels.window_concavity import window_concavity
 from kernels.contact_tables import (C, CREEP_LAW_FIELDS, MAX_CONTACTS, MODELS, N_CONTACT_FIELDS, N_STATE, N_TOTAL,
                                     N_WARM, NEWTON_NORMAL, NEWTON_VERTICAL, PF, PI, S, SCAN_BLOCK, WF, ContactTables)
 
@@ -70,6 +74,11 @@ NORMAL_BOUND_SLACK = 1.0e-12
 #: above its ends is the gap's (scan_block_bound, its slack SCAN_SLACK replaced by MEASURE_SLACK, m)
 ZONE_BLOCKS = 16
 MEASURE_SLACK = 1.0e-7
+#: the tracked search (zone_track): most samples it ranks before it leaves the window to the scan;
+#: how far (m) the span of the window's trace points on the rail is widened for the feet of their
+#: penetration lines (a sample under the rail by g reaches its foot within g / rate, checked)
+TRACK_MAX_SAMPLES = 24
+TRACK_SWEEP = 1.0e-3
 
 
 # ------------------------------------------------------------------------------ profile lookups
@@ -1146,7 +1155,8 @@ def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coa
 def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
     """The scan's ranking measure of wheel sample k (vertical penetration for Models 1-2, normal
-    for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate."""
+    for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate,
+    and its local-vertical gap f0 - pz (positive: under the rail surface)."""
     t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
                                                    b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
     lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
@@ -1156,7 +1166,7 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
         if model >= 3:
             metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, False, 0,
                                    0.0, nr, rx0, rdx, o_z, o_dz, it_n)
-    return metric
+    return metric, f0 - pz
 
 
 @ti.func
@@ -1179,7 +1189,7 @@ def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model,
     while walking:
         mn = -1.0e30
         if kn >= z_lo and kn <= z_hi:
-            mn = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
+            mn, _g = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
                                 r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             v_lo = ti.min(v_lo, kn)
             v_hi = ti.max(v_hi, kn)
@@ -1233,12 +1243,99 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
                 need = cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m
         if need:
             n_ranked += 1
-            mk = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+            mk, _g = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
                                 o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             if mk > m or (mk == m and kk < k):
                 k = kk
                 m = mk
     return k, m, n_ranked
+
+
+@ti.func
+def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, sigma, Yw, Zw, lx, ly, lz, D, rdY,
+               rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+    """The tracked search of a warm window [k_from, k_to): its one zone's deepest sample, found from
+    sample k0 (the last search's choice) without scanning the window, where that is provable.
+
+    kernels.window_concavity bounds the second differences of the samples' local-vertical gap g
+    over the window; at or below 0 the gaps are concave there, so the penetrating samples are one
+    zone and, right of the ranked run [a, b], g_{b+j} <= g_b + j (g_b - g_{b-1}) (left alike).
+    Samples are ranked (sample_measure) from k0 outwards, the side still open first, until on
+    both sides the gap falls and its next value g_n bounds every sample beyond below the best:
+    g_n <= 0 (none of them penetrates) or g_n / rate + MEASURE_SLACK < best, rate the least rate
+    at which the model's penetration line enters the rail (a sample g under the rail penetrates by
+    at most g / rate). Ties go to the lower sample, as in the scan, so the choice is the scan's.
+    Returns 1 and the sample, or 0 where no such proof was found within TRACK_MAX_SAMPLES (the
+    caller scans the window), and the samples evaluated (the window's two ends for the span on
+    the rail, then those ranked)."""
+    k_last = k_to - 1
+    _t, _ry, _rz, px_a, _pz, _f, _in = scan_sample(tf, k_from, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
+                                                   wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
+    _t2, _ry2, _rz2, px_b, _pz2, _f2, _in2 = scan_sample(tf, k_last, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
+                                                         sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
+                                                         o_z, o_dz)
+    n_eval = 2
+    state = 2                      # 0: ranking, 1: proved, 2: no proof
+    rate = 0.0
+    if px_b > px_a and px_a - TRACK_SWEEP > rx0 and px_b + TRACK_SWEEP < rx0 + (nr - 1) * rdx:
+        bound, rate_v, rate_n = window_concavity(tf, tin, k_from, k_last, px_a, px_b, TRACK_SWEEP, sigma, lx, ly,
+                                                 lz, cg, sg)
+        rate = rate_v
+        if model >= 3:
+            rate = rate_n
+        if bound <= 0.0 and rate > 0.0:
+            state = 0
+    a = k0
+    b = k0
+    g_a, g_a1, g_b, g_b1 = 0.0, 0.0, 0.0, 0.0     # the gaps at a, a + 1, b - 1 and b
+    best = -1.0e30
+    best_k = -1
+    kn = k0
+    while state == 0:
+        m, g = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                              o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+        n_eval += 1
+        if m > best or (m == best and kn < best_k):
+            best = m
+            best_k = kn
+        if kn == k0 and b == a:
+            g_a, g_a1, g_b, g_b1 = g, g, g, g
+        elif kn == b + 1:
+            g_b1 = g_b
+            g_b = g
+            b = kn
+            if a == b - 1:
+                g_a1 = g
+        else:
+            g_a1 = g_a
+            g_a = g
+            a = kn
+            if b == a + 1:
+                g_b1 = g
+        open_r = b < k_last
+        if open_r and b > a:
+            g_n = 2.0 * g_b - g_b1
+            open_r = not (g_b <= g_b1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
+                                                          and g_n / rate <= TRACK_SWEEP)))
+        open_l = a > k_from
+        if open_l and b > a:
+            g_n = 2.0 * g_a - g_a1
+            open_l = not (g_a <= g_a1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
+                                                          and g_n / rate <= TRACK_SWEEP)))
+        if not open_r and not open_l:
+            state = 2
+            if best > 0.0:
+                state = 1
+        elif b - a + 1 >= TRACK_MAX_SAMPLES:
+            state = 2
+        elif open_r:
+            kn = b + 1
+        else:
+            kn = a - 1
+    found = 0
+    if state == 1:
+        found = 1
+    return found, best_k, n_eval
 
 
 @ti.func
@@ -1401,6 +1498,16 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     lam_max = -1.0e30
     searching = 1
     n_scanned = 0
+    k_prev = ti.cast(warm[i_case, side, WF["k_chosen"]], ti.i32)
+    if is_warm == 1 and tf[PF["tracked_zones"]] > 0.5 and k_prev > k_from and k_prev < k_to - 1:
+        found, k_best, n_t = zone_track(tf, tin, k_prev, k_from, k_to, model, sigma, Yw, Zw, lx, ly, lz,
+                                        1.0 - lx * lx, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr,
+                                        rx0, rdx, o_z, o_dz, it_v, _it_n)
+        n_scanned += n_t
+        if found == 1:
+            out[i_case, side, 0, C["x_wheel"]] = k_best
+            n_found = 1
+            searching = 0
     while searching == 1:
         n_found, lam_max, near_lo, near_hi, n_s = segment_search(tf, tin, out, i_case, side, model, k_from, k_to,
                                                                  fast, prune, is_warm == 0 and fast, sigma, Yw, Zw,
@@ -1421,6 +1528,10 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
                                                cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
                                                it_v)
         n_scanned += k_hi - k_lo
+    # the sample chosen, where one zone was found: the tracked search's start at the next step
+    warm[i_case, side, WF["k_chosen"]] = -1.0
+    if n_found == 1:
+        warm[i_case, side, WF["k_chosen"]] = out[i_case, side, 0, C["x_wheel"]]
     # pass 2: refine and evaluate each contact
     for slot in range(n_found):
         k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kernels import hertz, profiles
+from kernels import hertz, profiles, window_bounds
 
 # ---------------------------------------------------------------- state columns (per wheelset)
 STATE_FIELDS = (
@@ -74,8 +74,10 @@ MAX_CONTACTS = 4
 
 #: per-wheel warm-start record of the contact search (kernels.contact.warm_window): whether it
 #: holds a window, the pose of the full scan that set it (wheelset lateral, vertical, roll, yaw;
-#: its rail's lateral, vertical and roll offsets) and the window's first and last wheel sample
-WARM_FIELDS = ("valid", "y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma", "k_first", "k_last")
+#: its rail's lateral, vertical and roll offsets), the window's first and last wheel sample, and
+#: the wheel sample the last search chose (-1: none, or more than one zone; kernels.contact.zone_track)
+WARM_FIELDS = ("valid", "y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma", "k_first", "k_last",
+               "k_chosen")
 WF = {name: i for i, name in enumerate(WARM_FIELDS)}
 N_WARM = len(WARM_FIELDS)
 
@@ -89,14 +91,14 @@ FLOAT_SLOTS = (
     "emp_coef", "emp_exp", "seed_signs", "wheel_x0", "wheel_dx", "rail_x0", "rail_dx",
     "hertz_th0", "hertz_dth", "kalker_q0", "kalker_dq", "flange_x", "speed_min", "spin_radius",
     "fast_scan", "patch_curvature", "warm_start", "wheel_slope_max", "wheel_lever_max", "wheel_radius_max",
-    "spin_fade_speed", "coarse_zones",
+    "spin_fade_speed", "coarse_zones", "tracked_zones",
 )
 INT_SLOTS = (
     "n_wheel", "n_rail", "n_hertz", "n_kalker",
     "w_h", "w_slope", "w_kappa", "r_z", "r_dz", "r_kappa",
     "h_g", "h_m", "h_n", "h_s", "k_c",
     "w_seg", "w_flange", "r_seg", "w_tv_cum", "r_tv_cum",
-    "w_curv_tv_cum", "w_kmom", "r_kmom", "scan_newton_vertical", "scan_newton_normal",
+    "w_curv_tv_cum", "w_kmom", "r_kmom", "scan_newton_vertical", "scan_newton_normal", "w_rmq", "r_rmq",
 )
 PF = {name: i for i, name in enumerate(FLOAT_SLOTS)}
 PI = {name: i for i, name in enumerate(INT_SLOTS)}
@@ -217,7 +219,7 @@ def place_rail(rail: profiles.SampledProfile, asm: Assembly) -> tuple[float, flo
 
 def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
                  wheel_step_mm: float = 0.2, rail_step_mm: float = 0.05, fast_scan: bool = True,
-                 warm_start: bool = True, coarse_zones: bool = False) -> ContactTables:
+                 warm_start: bool = True, coarse_zones: bool = False, tracked_zones: bool = False) -> ContactTables:
     """Sample the profiles and pack every table for the kernels.
 
     ``wheel`` and ``rail`` are analytic or sampled profiles (defaults: LMA and CHN60).
@@ -231,6 +233,10 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     penetrating are not ranked sample by sample; the zone's deepest sample is found by a climb
     and a branch and bound over the blocks (kernels.contact.zone_deepest; the same contacts on
     every state compared, tests/test_contact_search.py, benchmarks/contact_accuracy.py).
+    ``tracked_zones`` (with ``warm_start``): in a warm window whose local-vertical gap is provably
+    concave (kernels.window_concavity), the one zone's deepest sample is found from the last
+    search's by ranking its neighbours until the gap's fall bounds every other sample below it
+    (kernels.contact.zone_track; the same contacts again, tests/test_zone_tracking.py).
     """
     asm = assembly or Assembly()
     wheel = profiles.sample(wheel or profiles.lma_wheel(), wheel_step_mm)
@@ -270,6 +276,7 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     fl[PF["patch_curvature"]] = 1.0 if asm.patch_curvature and not asm.seed_curvature_signs else 0.0
     fl[PF["warm_start"]] = 1.0 if warm_start and fast_scan else 0.0
     fl[PF["coarse_zones"]] = 1.0 if coarse_zones and fast_scan else 0.0
+    fl[PF["tracked_zones"]] = 1.0 if tracked_zones and warm_start and fast_scan else 0.0
     # the largest wheel slope, lever (lateral distance from the wheelset centre) and radius of any
     # wheel sample: the constants of the warm start's motion bound (kernels.contact.pose_change_bound)
     fl[PF["wheel_slope_max"]] = float(np.max(np.abs(wheel.slope)))
@@ -286,6 +293,10 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
         "r_tv_cum": hermite_slope_variation_cumulative(rail.h_mm * 1e-3, rail.slope, rail.step_mm * 1e-3),
         "w_kmom": curvature_moments_cumulative(wheel.x_mm * 1e-3, wheel.curvature_per_m),
         "r_kmom": curvature_moments_cumulative(rail.x_mm * 1e-3, rail.curvature_per_m),
+        # range maxima of the tracked search's concavity certificate (kernels.window_bounds)
+        "w_rmq": window_bounds.sparse_max_table(window_bounds.wheel_channels(wheel.h_mm * 1e-3, wheel.slope)),
+        "r_rmq": window_bounds.sparse_max_table(window_bounds.rail_channels(rail.h_mm * 1e-3, rail.slope,
+                                                                            rail.step_mm * 1e-3)),
     }
     flange_flag = (wheel.x_mm < (wheel.flange_boundary_x if wheel.flange_boundary_x is not None else -1e9))
     int_blocks = {"w_seg": wheel.segment, "w_flange": flange_flag.astype(np.int32), "r_seg": rail.segment}

@@ -27,20 +27,20 @@ def test_simulate_json_and_time_histories(tmp_path):
     ts = pd.read_parquet(tmp_path / "sim" / "timeseries.parquet")
     assert set(ts["model"]) == {1, 4} and {"t", "fy_w1l", "fz_w1l", "k_z1_w1l", "lift_w1l"} <= set(ts.columns)
     assert ts.groupby("model")["t"].max().min() >= 0.19
-    assert out["contact_search"] == "fast"
+    assert out["contact_search"] == "tracked"
 
 
 def test_simulate_contact_search_option_gives_the_same_maxima(tmp_path):
-    """--contact-search plain (every sample, full Newton solves) against the default fast search:
+    """--contact-search plain (every sample, full Newton solves) against the default tracked search:
     the JSON names each, and the maxima agree to the bit (docs/design.md, the contact searches)."""
     outs = {}
-    for search in ("plain", "fast"):
+    for search in ("plain", "tracked"):
         p = run_cli("simulate", "--model", "4", "--record", "elcentro_1940_ns", "--pga-g", "0.3", "--duration-s",
                     "0.1", "--seed", "3", "--contact-search", search, "--out", str(tmp_path / search), "--json")
         assert p.returncode == 0, p.stderr
         outs[search] = json.loads(p.stdout)
         assert outs[search]["contact_search"] == search
-    assert outs["plain"]["cases"] == outs["fast"]["cases"]
+    assert outs["plain"]["cases"] == outs["tracked"]["cases"]
 
 
 def test_simulate_rejects_bad_input(tmp_path):

@@ -104,22 +104,22 @@ def run_cli(*args, cwd=None):
 def test_simulate_model_5_loads_the_wheels(tmp_path):
     """`fragility simulate --model 4 5` (El Centro 0.3 g, 0.1 s, 300 km/h): Model 5 carries the
     car (largest Fz about the static wheel load of 70 kN; tests/test_simulator.py's bounds), neither
-    derails nor diverges, and its maxima lie within 5 % of Model 4's on the tread; the fast and the
-    plain contact search give the same maxima to the bit (docs/design.md, the contact searches:
+    derails nor diverges, and its maxima lie within 5 % of Model 4's on the tread; the tracked (the
+    default) and the plain contact search give the same maxima to the bit (docs/design.md, the contact searches:
     Model 5's zones are Model 4's)."""
     outs = {}
-    for search in ("fast", "plain"):
+    for search in ("tracked", "plain"):
         p = run_cli("simulate", "--model", "4", "5", "--record", "elcentro_1940_ns", "--pga-g", "0.3", "--duration-s",
                     "0.1", "--contact-search", search, "--out", tmp_path / search, "--json")
         assert p.returncode == 0, p.stderr
         outs[search] = json.loads(p.stdout)["cases"]
-    assert outs["fast"] == outs["plain"]
-    cases = {c["model"]: c for c in outs["fast"]}
+    assert outs["tracked"] == outs["plain"]
+    cases = {c["model"]: c for c in outs["tracked"]}
     m4, m5 = cases[4], cases[5]
     assert not (m5["derailed"] or m5["diverged"])
     assert 60.0 < m5["max_fz_kN"] < 90.0 and m5["max_contacts"] >= 1
     assert m5["max_fz_kN"] == pytest.approx(m4["max_fz_kN"], rel=0.05)
-    assert (tmp_path / "fast" / "timeseries.parquet").exists()
+    assert (tmp_path / "tracked" / "timeseries.parquet").exists()
 
 
 def test_model5_through_flange_contact_warm_search_is_exact(tmp_path):

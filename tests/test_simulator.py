@@ -59,21 +59,23 @@ def test_pruned_and_warm_contact_searches_give_the_same_run():
     window near the last full scan's contacts, while the trace points have provably moved less
     than its margin) leave a seismic run of every model unchanged to the last bit: the maxima
     equal those of the sample-by-sample, fully converged scan; so does the fast search's coarse
-    ranking of zone interiors (kernels.contact.zone_deepest). The warm window must actually
-    carry most searches and the fast search evaluate fewer samples, or the comparison would prove
-    nothing about them."""
+    ranking of zone interiors (kernels.contact.zone_deepest) and the tracked search's concave
+    windows (kernels.contact.zone_track). The warm window must actually carry most searches and the
+    fast and tracked searches evaluate fewer samples, or the comparison would prove nothing about
+    them."""
     cases = _seismic(4).assign(duration_s=0.3)
     runs = {name: run_cases(cases, SimulationSettings(**flags)) for name, flags in CONTACT_SEARCHES.items()}
     cols = [c for c in runs["plain"].table.columns if c.startswith("max_")]
     assert (runs["plain"].table["max_fz_kN"] > 0).all()
-    for name in ("scan", "warm", "fast"):
+    for name in ("scan", "warm", "fast", "tracked"):
         np.testing.assert_array_equal(runs[name].table[cols].to_numpy(), runs["plain"].table[cols].to_numpy())
     assert min(runs["warm"].warm_search_fraction.values()) > 0.5
     assert max(runs["scan"].warm_search_fraction.values()) == 0.0
     # each search does less work than the one before it (wheel samples evaluated, counted by the
-    # kernel): the fast search's coarse blocks are in use, or its equality would prove nothing
+    # kernel): the fast search's coarse blocks and the tracked search's windows are in use, or
+    # their equality would prove nothing
     work = {name: np.mean(list(r.samples_per_search.values())) for name, r in runs.items()}
-    assert work["fast"] < 0.9 * work["warm"] < 0.9 * work["scan"] < 0.9 * work["plain"]
+    assert work["tracked"] < 0.7 * work["fast"] < 0.9 * work["warm"] < 0.9 * work["scan"] < 0.9 * work["plain"]
 
 
 def test_batch_invariance():
@@ -201,7 +203,8 @@ def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     """Under a 1.5 Hz, 0.36 g lateral sine (33 mm: flange contact, Q/P near 1.5, and a wheel lifted
     over a millimetre) the warm start's fall-backs (a window with no contact, motion beyond its
     margin) keep every model's run equal to the last bit to that of the scan without it, and so
-    do the fast search's coarse zones (ranked at block ends, kernels.contact.zone_deepest). The
+    do the fast search's coarse zones (ranked at block ends, kernels.contact.zone_deepest) and the
+    tracked search's concave windows (kernels.contact.zone_track, the default search). The
     scan itself equals the sample-by-sample one except for the lift of a wheel off its rail,
     the gap left by its one ranking Newton iteration against two (within 1e-12 mm)."""
     t = np.arange(0, 1.0, 0.005)
@@ -209,7 +212,9 @@ def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     path.write_text("# units: g\n" + "\n".join(f"{a:.4f} {3.0 * np.sin(2 * np.pi * 1.5 * a):.6f}" for a in t))
     cases = _seismic(4).assign(record=str(path), scale_factor=0.12, duration_s=0.6)
     warm = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["warm"]))
-    fast = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["fast"])).table
+    fast_run = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["fast"]))
+    fast = fast_run.table
+    tracked = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["tracked"]))
     scan = run_cases(cases, SimulationSettings(**CONTACT_SEARCHES["scan"])).table
     plain = run_cases(cases, SimulationSettings(fast_contact_scan=False)).table
     cols = [c for c in scan.columns if c.startswith("max_")] + ["t_stop_s"]
@@ -218,6 +223,11 @@ def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     assert min(warm.warm_search_fraction.values()) > 0.3
     np.testing.assert_array_equal(warm.table[cols].to_numpy(), scan[cols].to_numpy())
     np.testing.assert_array_equal(fast[cols].to_numpy(), scan[cols].to_numpy())
+    np.testing.assert_array_equal(tracked.table[cols].to_numpy(), scan[cols].to_numpy())
+    # the tracked search did work here too (some windows provably concave): fewer samples per search
+    samples = {name: np.mean(list(run.samples_per_search.values())) for name, run in
+               (("fast", fast_run), ("tracked", tracked))}
+    assert samples["tracked"] < 0.9 * samples["fast"], samples
     lift = [c for c in cols if "lift" in c]
     exact = [c for c in cols if c not in lift]
     np.testing.assert_array_equal(scan[exact].to_numpy(), plain[exact].to_numpy())

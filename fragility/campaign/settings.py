@@ -15,16 +15,19 @@ from dataclasses import dataclass
 #: solves (kernels.contact.scan_block_bound, normal_penetration_bound); warm — the scan, reduced to
 #: the window near the last full scan's contacts while a motion bound allows (kernels.contact
 #: .warm_window). These three give the same contacts, to the bit (tests/test_simulator.py).
-#: fast (the default) — the warm scan, with each zone's provably penetrating blocks ranked at their
+#: fast — the warm scan, with each zone's provably penetrating blocks ranked at their
 #: ends only and the zone's deepest sample found by a climb and a branch and bound
 #: (kernels.contact.zone_deepest): the same contacts on every state and run compared
 #: (tests/test_contact_search.py, benchmarks/contact_accuracy.py; docs/design.md, the contact searches).
-CONTACT_SEARCHES = {"plain": {"fast_contact_scan": False, "warm_contact_search": False, "coarse_contact_zones": False},
-                    "scan": {"fast_contact_scan": True, "warm_contact_search": False, "coarse_contact_zones": False},
-                    "warm": {"fast_contact_scan": True, "warm_contact_search": True, "coarse_contact_zones": False},
-                    "fast": {"fast_contact_scan": True, "warm_contact_search": True, "coarse_contact_zones": True}}
+#: tracked (the default) — the fast search, where a warm window's local-vertical gap is provably
+#: concave, replaced by ranking the last choice's neighbours until the gap's fall bounds the rest
+#: (kernels.contact.zone_track): the same contacts again (tests/test_zone_tracking.py).
+_FLAGS = ("fast_contact_scan", "warm_contact_search", "coarse_contact_zones", "tracked_contact_zones")
+CONTACT_SEARCHES = {name: dict(zip(_FLAGS, flags)) for name, flags in (
+    ("plain", (False, False, False, False)), ("scan", (True, False, False, False)),
+    ("warm", (True, True, False, False)), ("fast", (True, True, True, False)), ("tracked", (True, True, True, True)))}
 #: the search SimulationSettings() runs
-DEFAULT_CONTACT_SEARCH = "fast"
+DEFAULT_CONTACT_SEARCH = "tracked"
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,9 @@ class SimulationSettings:
     #: with the fast scan, rank the samples of a zone's provably penetrating blocks at the block
     #: ends only and find the zone's deepest sample by a branch and bound (kernels.contact.zone_deepest)
     coarse_contact_zones: bool = True
+    #: with the warm search, find a provably concave window's one zone from the last search's choice
+    #: (kernels.contact.zone_track)
+    tracked_contact_zones: bool = True
     chunk_steps: int = 2000
     #: irregularities fade in over this distance from the start (avoids a jolt at t = 0)
     irregularity_ramp_m: float = 20.0
@@ -59,7 +65,8 @@ class SimulationSettings:
     @property
     def contact_search(self) -> str:
         """The name of this contact search in :data:`CONTACT_SEARCHES`."""
-        mine = {"fast_contact_scan": self.fast_contact_scan, "warm_contact_search": self.fast_contact_scan
-                and self.warm_contact_search, "coarse_contact_zones": self.fast_contact_scan
-                and self.coarse_contact_zones}
+        warm = self.fast_contact_scan and self.warm_contact_search
+        mine = {"fast_contact_scan": self.fast_contact_scan, "warm_contact_search": warm,
+                "coarse_contact_zones": self.fast_contact_scan and self.coarse_contact_zones,
+                "tracked_contact_zones": warm and self.tracked_contact_zones}
         return next(name for name, flags in CONTACT_SEARCHES.items() if flags == mine)

@@ -62,7 +62,8 @@ def _model_setup(settings: SimulationSettings, profile_pair: tuple[str, str] = D
     from kernels.contact_tables import Assembly, build_tables
 
     key = (settings.vehicle, settings.track, settings.wheel_step_mm, settings.fast_contact_scan,
-           settings.warm_contact_search, settings.coarse_contact_zones, tuple(profile_pair))
+           settings.warm_contact_search, settings.coarse_contact_zones, settings.tracked_contact_zones,
+           tuple(profile_pair))
     if key not in _CACHE:
         params = load_model_params(settings.vehicle, settings.track)
         r0 = params.vehicle["nominal_radius_m"]
@@ -78,7 +79,8 @@ def _model_setup(settings: SimulationSettings, profile_pair: tuple[str, str] = D
         tables = build_tables(wheel, rail, assembly=Assembly(nominal_radius_m=r0, spin_radius_m=spin),
                               wheel_step_mm=settings.wheel_step_mm, fast_scan=settings.fast_contact_scan,
                               warm_start=settings.warm_contact_search,
-                              coarse_zones=settings.coarse_contact_zones)
+                              coarse_zones=settings.coarse_contact_zones,
+                              tracked_zones=settings.tracked_contact_zones)
         _CACHE[key] = {"params": params, "tables": tables, "static": {}, "static_name": None}
     return _CACHE[key]
 

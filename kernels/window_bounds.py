@@ -1,0 +1,100 @@
+"""Range-maximum tables of the tracked contact search's concavity certificate (NumPy, no Taichi).
+
+The certificate (kernels.window_concavity, docs/design.md "the contact searches") bounds the second
+differences of the local-vertical gap over a window of wheel samples from maxima of profile
+quantities over that window: of the wheel's second difference of radius, slope and their
+differences over a range of samples, of the rail's Hermite curvature and slope over a range of
+its cells. A sparse table answers each such maximum with two lookups: level j holds, for every
+start i, the maximum over [i, i + 2^j); the maximum over [a, b] is that of levels
+j = floor(log2(b - a + 1)) at a and at b - 2^j + 1.
+
+Ends where a difference is not defined hold NOT_DEFINED, a value so large that a certificate
+reading it fails (it is never the result of a window inside the profile's samples).
+"""
+
+import numpy as np
+
+#: stands for a second difference at a profile's first or last sample (no neighbour on one side)
+NOT_DEFINED = 1.0
+
+#: wheel channels, per sample k: the second difference of the radius increment h (signed), its
+#: magnitude, |slope|, |slope[k+1] - slope[k]|, |h[k+1] - h[k]| (pairs: NOT_DEFINED at the last
+#: sample) and |slope[k+1] - 2 slope[k] + slope[k-1]|
+W_D2H, W_D2H_ABS, W_SLOPE_ABS, W_DSLOPE_ABS, W_DH_ABS, W_D2SLOPE_ABS = range(6)
+N_WHEEL_CHANNELS = 6
+#: rail channels, per cell i (samples i, i + 1): the largest second derivative and the largest
+#: |slope| of the cubic Hermite the kernels evaluate on it
+R_F2_MAX, R_F1_ABS = range(2)
+N_RAIL_CHANNELS = 2
+
+
+def second_difference(v: np.ndarray) -> np.ndarray:
+    """v[k+1] - 2 v[k] + v[k-1] inside, NOT_DEFINED at both ends."""
+    v = np.asarray(v, float)
+    out = np.full(v.size, NOT_DEFINED)
+    out[1:-1] = v[2:] - 2.0 * v[1:-1] + v[:-2]
+    return out
+
+
+def forward_difference_abs(v: np.ndarray) -> np.ndarray:
+    """|v[k+1] - v[k]|, NOT_DEFINED at the last sample."""
+    v = np.asarray(v, float)
+    return np.concatenate([np.abs(np.diff(v)), [NOT_DEFINED]])
+
+
+def wheel_channels(h_m: np.ndarray, slope: np.ndarray) -> np.ndarray:
+    """(n, N_WHEEL_CHANNELS) per-sample values of the wheel's radius increment h (m) and slope dh/dx."""
+    d2h = second_difference(h_m)
+    d2s = second_difference(slope)
+    d2s[1:-1] = np.abs(d2s[1:-1])
+    cols = {W_D2H: d2h, W_D2H_ABS: np.where(d2h == NOT_DEFINED, NOT_DEFINED, np.abs(d2h)),
+            W_SLOPE_ABS: np.abs(np.asarray(slope, float)), W_DSLOPE_ABS: forward_difference_abs(slope),
+            W_DH_ABS: forward_difference_abs(h_m), W_D2SLOPE_ABS: d2s}
+    return np.stack([cols[c] for c in range(N_WHEEL_CHANNELS)], axis=1)
+
+
+def rail_channels(z_m: np.ndarray, slope: np.ndarray, dx_m: float) -> np.ndarray:
+    """(n - 1, N_RAIL_CHANNELS) per-cell maxima of the cubic Hermite through the rail samples
+    (kernels.contact.rail_profile_at): its second derivative is linear in each cell, so largest at
+    a cell end; its slope is quadratic, so largest in magnitude at an end or at the vertex."""
+    z = np.asarray(z_m, float)
+    d = np.asarray(slope, float) * dx_m
+    z0, z1, d0, d1 = z[:-1], z[1:], d[:-1], d[1:]
+    f2_start = (-6.0 * z0 - 4.0 * d0 + 6.0 * z1 - 2.0 * d1) / dx_m**2
+    f2_end = (6.0 * z0 + 2.0 * d0 - 6.0 * z1 + 4.0 * d1) / dx_m**2
+    # f'(u) dx = a u^2 + b u + c on u in [0, 1]
+    a = 6.0 * z0 + 3.0 * d0 - 6.0 * z1 + 3.0 * d1
+    b = -6.0 * z0 - 4.0 * d0 + 6.0 * z1 - 2.0 * d1
+    c = d0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_v = np.where(a != 0.0, -b / (2.0 * a), 0.0)
+    u_v = np.clip(u_v, 0.0, 1.0)
+    f1 = np.max(np.abs(np.stack([c, a + b + c, a * u_v**2 + b * u_v + c])), axis=0) / dx_m
+    return np.stack([np.maximum(f2_start, f2_end), f1], axis=1)
+
+
+def sparse_max_table(values: np.ndarray) -> np.ndarray:
+    """Flattened sparse table of an (n, channels) array: entry ((j * n) + i) * channels + c is the
+    maximum of values[i : i + 2^j, c] (levels j = 0 .. floor(log2 n); starts past n - 2^j repeat
+    the last full one, never read by a query inside [0, n))."""
+    v = np.asarray(values, float)
+    n = v.shape[0]
+    levels = [v]
+    span = 1
+    while 2 * span <= n:
+        prev = levels[-1]
+        nxt = prev.copy()
+        nxt[: n - span] = np.maximum(prev[: n - span], prev[span:])
+        levels.append(nxt)
+        span *= 2
+    return np.concatenate([lv.reshape(-1) for lv in levels])
+
+
+def range_max(table: np.ndarray, n: int, channels: int, channel: int, i0: int, i1: int) -> float:
+    """The maximum of channel ``channel`` over [i0, i1] from a :func:`sparse_max_table` (the
+    kernels' lookup, kernels.window_concavity.range_max, in NumPy: for the tests)."""
+    length = i1 - i0 + 1
+    j = length.bit_length() - 1
+    a = table[((j * n) + i0) * channels + channel]
+    b = table[((j * n) + i1 - (1 << j) + 1) * channels + channel]
+    return float(max(a, b))
