@@ -24,9 +24,11 @@ Two measures:
    with today's tables and with the reference tables; the same poses, so the errors are the
    search's alone. Per zone (tread / flange, by the reference's label): contact position on the
    wheel and on the rail, delta, K, F_N; per wheel: number of contacts, Q and P.
-2. **dynamic** (second): the whole batch run twice, with today's settings and with
-   ``SimulationSettings(wheel_step_mm=reference)``; the case maxima of Q/P, dP/P, sum Q, Fz and
-   lift, which include the trajectories' divergence.
+2. **dynamic** (second): the whole batch run with today's step under the warm scan and under the
+   default search (tracked: it needs the previous step's choice, so only a run exercises it, not
+   the replay's standalone poses), and with ``SimulationSettings(wheel_step_mm=reference)``; the
+   case maxima of Q/P, dP/P, sum Q, Fz and lift, which include the trajectories' divergence, and
+   how many cases' maxima differ in any bit between the scan and the default search.
 
 Errors are reported as distributions (median, 90th and 99th percentile, max).
 """
@@ -312,17 +314,20 @@ def print_replay(rep: dict) -> None:
 
 def print_dynamic(dyn: dict) -> None:
     w = dyn["wall_s"]
-    print(f"dynamic: {dyn['cases']} cases run with today's step, scan ({w['today']:.0f} s) and fast "
-          f"({w['fast']:.0f} s), and the reference step ({w['reference']:.0f} s); case maxima, error against "
-          "the reference")
+    name = dyn["default_search"]
+    print(f"dynamic: {dyn['cases']} cases run with today's step, scan ({w['today']:.0f} s) and the default "
+          f"{name} search ({w['default']:.0f} s), and the reference step ({w['reference']:.0f} s); case maxima, "
+          "error against the reference")
     head = f"{'median':>9s}  {'p90':>9s}  {'p99':>9s}  {'max':>9s}"
-    print(f"{'':34s}{'scan':^42s}   | {'fast':^42s}")
+    print(f"{'':34s}{'scan':^42s}   | {name:^42s}")
     print(f"{'':34s}{head}   | {head}")
-    for name in MAXIMA:
-        d, f = dyn["maxima"][name], dyn["maxima_fast"][name]
-        print(f"  {name:18s} {d['kind']:13s}{_fmt(d):42s}   | {_fmt(f)}")
+    for q in MAXIMA:
+        d, f = dyn["maxima"][q], dyn["maxima_default"][q]
+        print(f"  {q:18s} {d['kind']:13s}{_fmt(d):42s}   | {_fmt(f)}")
     print(f"  cases whose largest number of contacts differs: {dyn['maxima']['max_contacts_differ']} (scan), "
-          f"{dyn['maxima_fast']['max_contacts_differ']} (fast)")
+          f"{dyn['maxima_default']['max_contacts_differ']} ({name})")
+    print(f"  cases whose maxima differ in any bit between scan and {name}: {dyn['cases_differing_from_scan']} "
+          f"of {dyn['cases']}")
 
 
 def main(argv=None) -> int:
@@ -352,11 +357,18 @@ def main(argv=None) -> int:
            "replay": replay(histories, cases, args.step_mm, args.reference_step_mm, check,
                             [float(v) for v in args.k_steps_mm.split(",") if v.strip()])}
     if not args.no_dynamic:
-        fast_table, _h, wall_fast = run_dynamic(cases, args.step_mm, args.decimation, args.threads, "fast")
+        from fragility.campaign.settings import DEFAULT_CONTACT_SEARCH
+
+        new_table, _h, wall_new = run_dynamic(cases, args.step_mm, args.decimation, args.threads,
+                                              DEFAULT_CONTACT_SEARCH)
         ref_table, _h, wall_ref = run_dynamic(cases, args.reference_step_mm, args.decimation, args.threads)
-        out["dynamic"] = {"cases": int(len(cases)),
-                          "wall_s": {"today": wall_today, "fast": wall_fast, "reference": wall_ref},
-                          "maxima": maxima_errors(ref_table, table), "maxima_fast": maxima_errors(ref_table, fast_table)}
+        num = [c for c in table.columns if c.startswith("max_")]
+        differ = (new_table.set_index("case_id")[num] != table.set_index("case_id")[num]).any(axis=1)
+        out["dynamic"] = {"cases": int(len(cases)), "default_search": DEFAULT_CONTACT_SEARCH,
+                          "wall_s": {"today": wall_today, "default": wall_new, "reference": wall_ref},
+                          "maxima": maxima_errors(ref_table, table),
+                          "maxima_default": maxima_errors(ref_table, new_table),
+                          "cases_differing_from_scan": int(differ.sum())}
     if args.json:
         print(json.dumps(out))
         return 0

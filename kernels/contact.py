@@ -1258,28 +1258,38 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     sample k0 (the last search's choice) without scanning the window, where that is provable.
 
     kernels.window_concavity bounds the second differences of the samples' local-vertical gap g
-    over the window; at or below 0 the gaps are concave there, so the penetrating samples are one
-    zone and, right of the ranked run [a, b], g_{b+j} <= g_b + j (g_b - g_{b-1}) (left alike).
+    over the window's concave run [s_from, s_last] around k0 (the whole window, or the part of it a
+    flange root leaves); at or below 0 the gaps are concave there, so its penetrating samples are
+    one run and, right of the ranked run [a, b], g_{b+j} <= g_b + j (g_b - g_{b-1}) (left alike).
     Samples are ranked (sample_measure) from k0 outwards, the side still open first, until on
     both sides the gap falls and its next value g_n bounds every sample beyond below the best:
     g_n <= 0 (none of them penetrates) or g_n / rate + MEASURE_SLACK < best, rate the least rate
     at which the model's penetration line enters the rail (a sample g under the rail penetrates by
     at most g / rate). Ties go to the lower sample, as in the scan, so the choice is the scan's.
     Returns 1 and the sample, or 0 where no such proof was found within TRACK_MAX_SAMPLES (the
-    caller scans the window), and the samples evaluated (the window's two ends for the span on
-    the rail, then those ranked)."""
+    caller scans the window), the samples evaluated (the window's two ends for the span on the
+    rail, then those ranked) and the concave run [s_from, s_last]: where it is not the whole
+    window, the caller must show that no sample of the rest penetrates (wheel_contacts scans it).
+    """
     k_last = k_to - 1
-    _t, _ry, _rz, px_a, _pz, _f, _in = scan_sample(tf, k_from, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
-                                                   wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
-    _t2, _ry2, _rz2, px_b, _pz2, _f2, _in2 = scan_sample(tf, k_last, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
-                                                         sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-                                                         o_z, o_dz)
+    px_a = 0.0
+    px_b = 0.0
+    for end in range(2):           # one call site: Taichi inlines each call (front-end time)
+        _t, _ry, _rz, px, _pz, _f, _in = scan_sample(tf, k_from + end * (k_last - k_from), sigma, Yw, Zw, lx, ly,
+                                                     lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
+                                                     nr, rx0, rdx, o_z, o_dz)
+        if end == 0:
+            px_a = px
+        else:
+            px_b = px
     n_eval = 2
     state = 2                      # 0: ranking, 1: proved, 2: no proof
     rate = 0.0
+    s_from = k_from                # the concave run of the window the proof covers
+    s_last = k_last
     if px_b > px_a and px_a - TRACK_SWEEP > rx0 and px_b + TRACK_SWEEP < rx0 + (nr - 1) * rdx:
-        bound, rate_v, rate_n = window_concavity(tf, tin, k_from, k_last, px_a, px_b, TRACK_SWEEP, sigma, lx, ly,
-                                                 lz, cg, sg)
+        bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, k_from, k_last, k0, px_a, px_b,
+                                                                 TRACK_SWEEP, sigma, lx, ly, lz, cg, sg)
         rate = rate_v
         if model >= 3:
             rate = rate_n
@@ -1312,12 +1322,12 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
             a = kn
             if b == a + 1:
                 g_b1 = g
-        open_r = b < k_last
+        open_r = b < s_last
         if open_r and b > a:
             g_n = 2.0 * g_b - g_b1
             open_r = not (g_b <= g_b1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
                                                           and g_n / rate <= TRACK_SWEEP)))
-        open_l = a > k_from
+        open_l = a > s_from
         if open_l and b > a:
             g_n = 2.0 * g_a - g_a1
             open_l = not (g_a <= g_a1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
@@ -1335,7 +1345,7 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     found = 0
     if state == 1:
         found = 1
-    return found, best_k, n_eval
+    return found, best_k, n_eval, s_from, s_last
 
 
 @ti.func
@@ -1498,23 +1508,48 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     lam_max = -1.0e30
     searching = 1
     n_scanned = 0
+    # the tracked search (zone_track); where its concave run is not the whole window, the parts
+    # beside it are scanned (part 0: left, 1: right) and must hold no zone, else the whole window is
+    # scanned (part 2, the search without tracking)
+    part = 2
+    k_best = -1
+    s_from = k_from
+    s_last = k_to - 1
     k_prev = ti.cast(warm[i_case, side, WF["k_chosen"]], ti.i32)
     if is_warm == 1 and tf[PF["tracked_zones"]] > 0.5 and k_prev > k_from and k_prev < k_to - 1:
-        found, k_best, n_t = zone_track(tf, tin, k_prev, k_from, k_to, model, sigma, Yw, Zw, lx, ly, lz,
-                                        1.0 - lx * lx, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr,
-                                        rx0, rdx, o_z, o_dz, it_v, _it_n)
+        found, k_best, n_t, s_from, s_last = zone_track(tf, tin, k_prev, k_from, k_to, model, sigma, Yw, Zw, lx,
+                                                        ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+                                                        o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, _it_n)
         n_scanned += n_t
         if found == 1:
-            out[i_case, side, 0, C["x_wheel"]] = k_best
-            n_found = 1
-            searching = 0
+            part = 0
+            if s_from <= k_from and s_last >= k_to - 1:
+                out[i_case, side, 0, C["x_wheel"]] = k_best
+                n_found = 1
+                searching = 0
     while searching == 1:
-        n_found, lam_max, near_lo, near_hi, n_s = segment_search(tf, tin, out, i_case, side, model, k_from, k_to,
+        p_from = k_from
+        p_to = k_to
+        if part == 0:
+            p_to = s_from
+        elif part == 1:
+            p_from = s_last + 1
+        n_found, lam_max, near_lo, near_hi, n_s = segment_search(tf, tin, out, i_case, side, model, p_from, p_to,
                                                                  fast, prune, is_warm == 0 and fast, sigma, Yw, Zw,
                                                                  lx, ly, lz, rdY, rdZ, cg, sg)
         n_scanned += n_s
         searching = 0
-        if is_warm == 0:
+        if part < 2:
+            if n_found > 0:
+                part = 2           # a zone beside the concave run: scan the whole window
+                searching = 1
+            elif part == 0:
+                part = 1
+                searching = 1
+            else:
+                out[i_case, side, 0, C["x_wheel"]] = k_best
+                n_found = 1
+        elif is_warm == 0:
             warm_record(warm, i_case, side, near_lo, near_hi, Yw, Zw, phi, psi, rdY, rdZ, rdg)
         elif n_found == 0:
             # no contact in the window: the lift measure needs the full scan

@@ -41,7 +41,7 @@ CONCAVITY_BLOCK = 8
 
 
 @ti.func
-def range_max(tf: ti.template(), off, n, n_ch: ti.template(), ch: ti.template(), i0, i1):
+def range_max(tf: ti.template(), off, n, n_ch, ch, i0, i1):
     """Maximum of channel ``ch`` over entries [i0, i1] of the sparse table at tf[off]
     (kernels.window_bounds.sparse_max_table; i0 <= i1 inside [0, n))."""
     length = i1 - i0 + 1
@@ -67,8 +67,63 @@ def rail_cells(tf: ti.template(), tin: ti.template(), x_lo, x_hi):
 
 
 @ti.func
-def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, px_a, px_b, sweep, sigma, lx, ly, lz,
-                     cg, sg):
+def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_a, px_b, d_min, d_max, c_mid, alz,
+                asg, ly, cg, D, ry, rz):
+    """window_concavity's bound per block of CONCAVITY_BLOCK centres (the block's own wheel and rail
+    maxima; the trace points of its samples lie within the spacing bounds d_min, d_max from both
+    window ends) and the run of consecutive blocks at or below 0 around the block of centre k_mid:
+    the run's largest bound (1e30 where k_mid's block is above 0), its first and last centre."""
+    nw = tin[PI["n_wheel"]]
+    nr = tin[PI["n_rail"]]
+    ow = tin[PI["w_rmq"]]
+    orr = tin[PI["r_rmq"]]
+    n_blocks = (k_last - k_from - 2) // CONCAVITY_BLOCK + 1
+    blk_mid = (k_mid - k_from - 1) // CONCAVITY_BLOCK
+    run_lo = 0
+    run_hi = n_blocks - 1
+    run_max = -1.0e30
+    for blk in range(n_blocks):
+        c_lo = k_from + 1 + blk * CONCAVITY_BLOCK
+        c_hi = ti.min(c_lo + CONCAVITY_BLOCK - 1, k_last - 1)
+        x_lo = ti.max(px_a + (c_lo - 1 - k_from) * d_min, px_b - (k_last - c_lo + 1) * d_max)
+        x_hi = ti.min(px_a + (c_hi + 1 - k_from) * d_max, px_b - (k_last - c_hi - 1) * d_min)
+        i0, i1 = rail_cells(tf, tin, x_lo, x_hi)
+        local = ti.Vector([0.0] * 3)     # the block's rail f'' max, |f'| max, wheel D2 h max
+        for q in range(3):
+            off, n, n_ch, ch, a0, a1 = orr, nr - 1, N_RAIL_CHANNELS, R_F2_MAX, i0, i1
+            if q == 1:
+                ch = R_F1_ABS
+            elif q == 2:
+                off, n, n_ch, ch, a0, a1 = ow, nw, N_WHEEL_CHANNELS, W_D2H, c_lo, c_hi
+            local[q] = range_max(tf, off, n, n_ch, ch, a0, a1)
+        f2_max, f1_max, d2h_max = local[0], local[1], local[2]
+        c_dev = f1_max * (alz * cg + ly * asg) / D
+        main = d2h_max * (c_mid - c_dev)
+        if d2h_max > 0.0:
+            main = d2h_max * (c_mid + c_dev)
+        rail = f2_max * d_min * d_min
+        if f2_max > 0.0:
+            rail = f2_max * d_max * d_max
+        b_blk = main + rail + (f1_max * cg + asg) * ry + (f1_max * asg + cg) * rz
+        if c_mid - c_dev <= 0.0:
+            b_blk = 1.0e30
+        if b_blk > 0.0 and blk < blk_mid:
+            run_lo = blk + 1               # the run starts after this block
+            run_max = -1.0e30
+        elif b_blk > 0.0:
+            run_hi = blk - 1               # and ends before this one
+            break
+        else:
+            run_max = ti.max(run_max, b_blk)
+    if run_hi < blk_mid:
+        run_max = 1.0e30
+    return (run_max, k_from + 1 + run_lo * CONCAVITY_BLOCK,
+            ti.min(k_from + CONCAVITY_BLOCK * (run_hi + 1), k_last - 1))
+
+
+@ti.func
+def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_a, px_b, sweep, sigma, lx,
+                     ly, lz, cg, sg):
     """An upper bound on g_{k+1} - 2 g_k + g_{k-1} for k_from < k < k_last (module docstring) and
     the least rates at which the vertical and the normal line of a window sample enter the rail
     (h'(lam) >= rate, h as in kernels.contact.normal_penetration_bound): a sample lying g > 0 under
@@ -78,9 +133,12 @@ def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, px_a
     points not strictly increasing along the window), a rate 0 where none is positive.
 
     The window's centres k are bounded in blocks of CONCAVITY_BLOCK, each with the wheel's and the
-    rail's maxima over its own samples (the trace points of a block lie within the spacing bounds
-    from both window ends), so that a wheel arc and a rail arc far apart along the window are not
-    paired; the small yaw terms and the spacing bounds use the window's maxima.
+    rail's maxima over its own samples (concave_run), so that a wheel arc and a rail arc far apart
+    along the window are not paired; the small yaw terms and the spacing bounds use the window's
+    maxima. The bound returned is that of the run of blocks at or below 0 around centre k_mid,
+    with the run's first and last sample (its centres' neighbours; the whole window where every
+    block is concave): a window reaching the flange root may still be concave around a tread
+    zone. The rates are those of the run's samples.
 
     Rates: the vertical line (sin g, cos g) enters at cos g - S |sin g|, S the rail's largest
     |slope| there; the wheel normal u = (u_x, u_z) (kernels.contact.normal_metric) has
@@ -92,16 +150,26 @@ def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, px_a
     ow = tin[PI["w_rmq"]]
     orr = tin[PI["r_rmq"]]
     h = tf[PF["wheel_dx"]]
-    d2h_abs = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_D2H_ABS, k_from + 1, k_last - 1)
-    d2t = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_D2SLOPE_ABS, k_from + 1, k_last - 1)
-    t_max = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, k_from, k_last)
-    dt = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_DSLOPE_ABS, k_from, k_last - 1)
-    dh = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_DH_ABS, k_from, k_last - 1)
-    j0, j1 = rail_cells(tf, tin, px_a - sweep, px_b + sweep)
-    s_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F1_ABS, j0, j1)
+    # the window's maxima, from one call site in a loop (Taichi inlines every call: front-end time):
+    # |D2 h|, |D2 slope| over the centres, |slope| over the samples, |D slope|, |D h| over the pairs
+    wide = ti.Vector([0.0] * 5)
+    for q in range(5):
+        off, n, n_ch, ch, i0, i1 = ow, nw, N_WHEEL_CHANNELS, W_D2H_ABS, k_from + 1, k_last - 1
+        if q == 1:
+            ch = W_D2SLOPE_ABS
+        elif q == 2:
+            ch, i0, i1 = W_SLOPE_ABS, k_from, k_last
+        elif q == 3:
+            ch, i0 = W_DSLOPE_ABS, k_from
+        elif q == 4:
+            ch, i0 = W_DH_ABS, k_from
+        wide[q] = range_max(tf, off, n, n_ch, ch, i0, i1)
+    d2h_abs, d2t, t_max, dt, dh = wide[0], wide[1], wide[2], wide[3], wide[4]
     bound = 1.0e30
     rate_v = 0.0
     rate_n = 0.0
+    c_first = k_from + 1
+    c_last = k_last - 1
     lx2 = lx * lx
     D = 1.0 - lx2
     s2_min = 1.0 - lx2 * (1.0 + t_max * t_max)
@@ -128,31 +196,18 @@ def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, px_a
         d_max = spacing + spacing_err
         c_mid = (sigma * lz * sg + ly * cg) / D
         if d_min > 0.0 and c_mid > 0.0:
-            bound = -1.0e30
-            for blk in range((k_last - k_from - 2) // CONCAVITY_BLOCK + 1):
-                c_lo = k_from + 1 + blk * CONCAVITY_BLOCK
-                c_hi = ti.min(c_lo + CONCAVITY_BLOCK - 1, k_last - 1)
-                x_lo = ti.max(px_a + (c_lo - 1 - k_from) * d_min, px_b - (k_last - c_lo + 1) * d_max)
-                x_hi = ti.min(px_a + (c_hi + 1 - k_from) * d_max, px_b - (k_last - c_hi - 1) * d_min)
-                i0, i1 = rail_cells(tf, tin, x_lo, x_hi)
-                f2_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F2_MAX, i0, i1)
-                f1_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F1_ABS, i0, i1)
-                d2h_max = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_D2H, c_lo, c_hi)
-                c_dev = f1_max * (alz * cg + ly * asg) / D
-                main = d2h_max * (c_mid - c_dev)
-                if d2h_max > 0.0:
-                    main = d2h_max * (c_mid + c_dev)
-                rail = f2_max * d_min * d_min
-                if f2_max > 0.0:
-                    rail = f2_max * d_max * d_max
-                b_blk = main + rail + (f1_max * cg + asg) * ry + (f1_max * asg + cg) * rz
-                if c_mid - c_dev <= 0.0:
-                    b_blk = 1.0e30
-                bound = ti.max(bound, b_blk)
+            bound, c_first, c_last = concave_run(tf, tin, k_from, k_last, k_mid, px_a, px_b, d_min, d_max, c_mid,
+                                                 alz, asg, ly, cg, D, ry, rz)
+        # the rates over the run's samples and their rail span (spacing bounds from both window ends)
+        x_lo = ti.max(px_a + (c_first - 1 - k_from) * d_min, px_b - (k_last - c_first + 1) * d_max) - sweep
+        x_hi = ti.min(px_a + (c_last + 1 - k_from) * d_max, px_b - (k_last - c_last - 1) * d_min) + sweep
+        j0, j1 = rail_cells(tf, tin, x_lo, x_hi)
+        s_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F1_ABS, j0, j1)
+        t_max = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, c_first - 1, c_last + 1)
         q_max = ti.sqrt(1.0 + t_max * t_max)
         ny_max = alz / D + e0y + t_max * ly
         ux_max = cg * (alz / D + e0y + t_max * ly / q_max) + asg
         uz_min = cg * (ly / D - e0z - t_max * alz) / q_max - asg * ny_max
         rate_v = ti.max(cg - s_max * asg, 0.0)
         rate_n = ti.max(uz_min - s_max * ux_max, 0.0)
-    return bound, rate_v, rate_n
+    return bound, rate_v, rate_n, c_first - 1, c_last + 1

@@ -26,9 +26,10 @@ from kernels.window_concavity import window_concavity
 POSE_COLUMNS = ("y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma", "side", "model", "k0_offset")
 P = {name: i for i, name in enumerate(POSE_COLUMNS)}
 #: probe results: bound, rates (vertical, normal), window first and last sample, tracked found,
-#: tracked sample, samples it evaluated, zones the scan found, the scan's sample, its samples
+#: tracked sample, samples it evaluated, zones the scan found, the scan's sample, its samples, the
+#: concave run's first and last sample
 RESULTS = ("bound", "rate_v", "rate_n", "k_from", "k_last", "found", "k_tracked", "n_tracked", "n_zones",
-           "k_scan", "n_scan")
+           "k_scan", "n_scan", "run_from", "run_last")
 R = {name: i for i, name in enumerate(RESULTS)}
 
 
@@ -79,13 +80,15 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
             _t2, _ry2, _rz2, px_b, _pz2, _f2, _in2 = scan_sample(tf, k_last, sigma, Yw, Zw, lx, ly, lz, D, rdY,
                                                                  rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
                                                                  nr, rx0, rdx, o_z, o_dz)
-            bound, rate_v, rate_n = window_concavity(tf, tin, k_from, k_last, px_a, px_b, 1e-3, sigma, lx, ly, lz,
-                                                     cg, sg)
+            k0 = ti.min(ti.max(k_deep + ti.cast(poses[i, P["k0_offset"]], ti.i32), k_from + 1), k_last - 1)
+            bound, rate_v, rate_n, run_from, run_last = window_concavity(tf, tin, k_from, k_last, k0, px_a, px_b,
+                                                                         1e-3, sigma, lx, ly, lz, cg, sg)
             res[i, R["bound"]] = bound
             res[i, R["rate_v"]] = rate_v
             res[i, R["rate_n"]] = rate_n
-            k0 = ti.min(ti.max(k_deep + ti.cast(poses[i, P["k0_offset"]], ti.i32), k_from + 1), k_last - 1)
-            found, k_t, n_t = zone_track(tf, tin, k0, k_from, k_last + 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY,
+            res[i, R["run_from"]] = run_from
+            res[i, R["run_last"]] = run_last
+            found, k_t, n_t, _sf, _sl = zone_track(tf, tin, k0, k_from, k_last + 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY,
                                          rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
                                          it_v, it_n)
             res[i, R["found"]] = found
@@ -161,10 +164,11 @@ def test_rail_channels_are_the_hermites_maxima():
 @pytest.mark.parametrize("pair", [("lma", "chn60"), ("s1002", "uic60")])
 def test_concavity_bound_is_never_below_the_gaps_second_differences(pair, taichi_ready):
     """On 1500 random poses per pair (yaw up to 0.02 rad, roll, rail motion, both wheels), the
-    certificate's bound is at or above every second difference of the gap over the window,
-    computed sample by sample (a bound below one would certify a window that is not concave).
-    It certifies (bound <= 0) at least 80 % of the LMA/CHN60 windows whose gaps are concave, and
-    the penetration rates lie in (0, 1]."""
+    certificate's bound is at or above every second difference of the gap over its concave run
+    (the whole window or the part around the deepest gap that its blocks certify), computed
+    sample by sample (a bound below one would certify a run that is not concave). It certifies
+    (bound <= 0) at least 80 % of the LMA/CHN60 windows whose gaps are concave throughout, and the
+    penetration rates lie in (0, 1]."""
     from fragility.profiles.files import load_profile
 
     tables = build_tables(load_profile(pair[0], kind="wheel"), load_profile(pair[1], kind="rail"),
@@ -172,13 +176,16 @@ def test_concavity_bound_is_never_below_the_gaps_second_differences(pair, taichi
     poses = _random_poses(tables, 1500, seed=5)
     gap, res = _run_probe(tables, poses)
     formed = (res[:, R["k_last"]] >= res[:, R["k_from"]] + 4) & (res[:, R["bound"]] < 1e29)
-    d2_max = np.array([np.max(np.diff(gap[i, int(res[i, R["k_from"]]):int(res[i, R["k_last"]]) + 1], 2))
+    formed &= res[:, R["run_last"]] >= res[:, R["run_from"]] + 2
+    d2_max = np.array([np.max(np.diff(gap[i, int(res[i, R["run_from"]]):int(res[i, R["run_last"]]) + 1], 2))
                        if formed[i] else -np.inf for i in range(len(poses))])
-    assert formed.mean() > 0.9
+    assert formed.sum() > 500
     assert np.all(d2_max[formed] <= res[formed, R["bound"]] + 1e-15)
     assert np.all((res[formed, R["rate_v"]] > 0) & (res[formed, R["rate_v"]] <= 1.0))
     assert np.all((res[formed, R["rate_n"]] >= 0) & (res[formed, R["rate_n"]] <= 1.0))
-    concave = formed & (d2_max <= 0)
+    whole = np.array([np.max(np.diff(gap[i, int(res[i, R["k_from"]]):int(res[i, R["k_last"]]) + 1], 2))
+                      if formed[i] else np.inf for i in range(len(poses))])
+    concave = formed & (whole <= 0)
     if pair == ("lma", "chn60"):
         assert (res[concave, R["bound"]] <= 0).mean() > 0.8
 
@@ -186,16 +193,21 @@ def test_concavity_bound_is_never_below_the_gaps_second_differences(pair, taichi
 @pytest.mark.parametrize("pair", [("lma", "chn60"), ("lmb", "chn60"), ("s1002", "uic60")])
 def test_tracked_search_chooses_the_scans_sample(pair, taichi_ready):
     """Wherever the tracked search proves its choice (1500 random poses per pair, starting up to
-    four samples off the deepest gap), the window's sample-by-sample segment search finds one zone
-    and the same sample; and it proves it on most LMA/CHN60 poses with a third of the scan's
+    four samples off the deepest gap) and no sample of the window outside its concave run
+    penetrates (wheel_contacts scans those parts, and the whole window where one does), the
+    window's sample-by-sample segment search finds one zone and the same sample; and it proves it on most LMA/CHN60 poses with a third of the scan's
     samples or fewer (about 7 against 25 here, the two window ends included)."""
     from fragility.profiles.files import load_profile
 
     tables = build_tables(load_profile(pair[0], kind="wheel"), load_profile(pair[1], kind="rail"),
                           wheel_step_mm=0.5, tracked_zones=True, coarse_zones=True)
     poses = _random_poses(tables, 1500, seed=8)
-    _gap, res = _run_probe(tables, poses)
-    found = res[:, R["found"]] == 1
+    gap, res = _run_probe(tables, poses)
+    # where samples of the window outside the concave run penetrate, wheel_contacts scans the window
+    beside = np.array([np.any(gap[i, int(res[i, R["k_from"]]):int(res[i, R["run_from"]])] > 0)
+                       or np.any(gap[i, int(res[i, R["run_last"]]) + 1:int(res[i, R["k_last"]]) + 1] > 0)
+                       for i in range(len(poses))])
+    found = (res[:, R["found"]] == 1) & ~beside
     assert found.sum() > 100
     np.testing.assert_array_equal(res[found, R["n_zones"]], 1)
     np.testing.assert_array_equal(res[found, R["k_tracked"]], res[found, R["k_scan"]])
