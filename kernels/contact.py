@@ -1067,10 +1067,13 @@ def warm_window(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_ca
 
     A full scan (warm_record) keeps the hull of the samples whose trace point may lie closer than
     WARM_WINDOW to the rail surface (clearance_lower_bound). While the trace points have moved less
-    than WARM_WINDOW - SKIP_GAP since (pose_change_bound), every sample outside that hull is
-    still more than SKIP_GAP from the rail, and above it: its vertical gap, never shorter than
-    the distance, is above SKIP_GAP, so the plain scan would find none of them penetrating.
-    Scanning the hull alone gives the same zones and the same chosen samples. (The distance, not
+    than WARM_WINDOW since (pose_change_bound), every sample outside that hull is still clear of
+    the rail, and above it (its distance, at least WARM_WINDOW at the full scan, has shrunk by less
+    than the motion), so the plain scan would find none of them penetrating. Scanning the hull
+    alone gives the same zones and the same chosen samples; a window without a contact is scanned
+    in full again, for the lift measure (wheel_contacts). (Until 2026-12-22 the motion allowed was
+    WARM_WINDOW - SKIP_GAP, keeping every outside sample SKIP_GAP clear, which the zones do not
+    need: the same contacts, a full scan in 16 searches instead of one in 11.) (The distance, not
     the vertical gap, is what a small motion cannot change by more than itself: on the rail's
     gauge face, slopes up to 20, the vertical gap moves 20 times the lateral motion.) Samples
     outside the earlier scan range lay SCAN_MARGIN beyond the rail span, far more than
@@ -1080,7 +1083,7 @@ def warm_window(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_ca
     is_warm = 0
     if fast and tf[PF["warm_start"]] > 0.5 and warm[i_case, side, WF["valid"]] > 0.5:
         dp = pose_change_bound(tf, tin, warm, i_case, side, Yw, Zw, phi, psi, rdY, rdZ, rdg)
-        if dp < WARM_WINDOW - SKIP_GAP:
+        if dp < WARM_WINDOW:
             k_from = ti.max(ti.cast(warm[i_case, side, WF["k_first"]], ti.i32), k_lo)
             k_to = ti.min(ti.cast(warm[i_case, side, WF["k_last"]], ti.i32) + 1, k_hi)
             is_warm = 1
