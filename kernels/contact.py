@@ -1159,7 +1159,8 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
     """The scan's ranking measure of wheel sample k (vertical penetration for Models 1-2, normal
     for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate,
-    and its local-vertical gap f0 - pz (positive: under the rail surface)."""
+    its local-vertical gap f0 - pz (positive: under the rail surface) and its trace point's rail
+    local x."""
     t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
                                                    b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
     lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
@@ -1169,7 +1170,7 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
         if model >= 3:
             metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, False, 0,
                                    0.0, nr, rx0, rdx, o_z, o_dz, it_n)
-    return metric, f0 - pz
+    return metric, f0 - pz, px
 
 
 @ti.func
@@ -1192,7 +1193,7 @@ def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model,
     while walking:
         mn = -1.0e30
         if kn >= z_lo and kn <= z_hi:
-            mn, _g = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
+            mn, _g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
                                 r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             v_lo = ti.min(v_lo, kn)
             v_hi = ti.max(v_hi, kn)
@@ -1246,7 +1247,7 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
                 need = cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m
         if need:
             n_ranked += 1
-            mk, _g = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
+            mk, _g, _px = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
                                 o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             if mk > m or (mk == m and kk < k):
                 k = kk
@@ -1270,34 +1271,16 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     at which the model's penetration line enters the rail (a sample g under the rail penetrates by
     at most g / rate). Ties go to the lower sample, as in the scan, so the choice is the scan's.
     Returns 1 and the sample, or 0 where no such proof was found within TRACK_MAX_SAMPLES (the
-    caller scans the window), the samples evaluated (the window's two ends for the span on the
-    rail, then those ranked) and the concave run [s_from, s_last]: where it is not the whole
+    caller scans the window), the samples ranked (k0's trace point places the window's samples on
+    the rail for the certificate) and the concave run [s_from, s_last]: where it is not the whole
     window, the caller must show that no sample of the rest penetrates (wheel_contacts scans it).
     """
     k_last = k_to - 1
-    px_a = 0.0
-    px_b = 0.0
-    for end in range(2):           # one call site: Taichi inlines each call (front-end time)
-        _t, _ry, _rz, px, _pz, _f, _in = scan_sample(tf, k_from + end * (k_last - k_from), sigma, Yw, Zw, lx, ly,
-                                                     lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
-                                                     nr, rx0, rdx, o_z, o_dz)
-        if end == 0:
-            px_a = px
-        else:
-            px_b = px
-    n_eval = 2
-    state = 2                      # 0: ranking, 1: proved, 2: no proof
+    n_eval = 0
+    state = 0                      # 0: ranking, 1: proved, 2: no proof
     rate = 0.0
     s_from = k_from                # the concave run of the window the proof covers
     s_last = k_last
-    if px_b > px_a and px_a - TRACK_SWEEP > rx0 and px_b + TRACK_SWEEP < rx0 + (nr - 1) * rdx:
-        bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, k_from, k_last, k0, px_a, px_b,
-                                                                 TRACK_SWEEP, sigma, lx, ly, lz, cg, sg)
-        rate = rate_v
-        if model >= 3:
-            rate = rate_n
-        if bound <= 0.0 and rate > 0.0:
-            state = 0
     a = k0
     b = k0
     g_a, g_a1, g_b, g_b1 = 0.0, 0.0, 0.0, 0.0     # the gaps at a, a + 1, b - 1 and b
@@ -1305,46 +1288,56 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     best_k = -1
     kn = k0
     while state == 0:
-        m, g = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                              o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+        m, g, px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
+                                  r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
         n_eval += 1
-        if m > best or (m == best and kn < best_k):
-            best = m
-            best_k = kn
-        if kn == k0 and b == a:
-            g_a, g_a1, g_b, g_b1 = g, g, g, g
-        elif kn == b + 1:
-            g_b1 = g_b
-            g_b = g
-            b = kn
-            if a == b - 1:
-                g_a1 = g
-        else:
-            g_a1 = g_a
-            g_a = g
-            a = kn
-            if b == a + 1:
-                g_b1 = g
-        open_r = b < s_last
-        if open_r and b > a:
-            g_n = 2.0 * g_b - g_b1
-            open_r = not (g_b <= g_b1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
-                                                          and g_n / rate <= TRACK_SWEEP)))
-        open_l = a > s_from
-        if open_l and b > a:
-            g_n = 2.0 * g_a - g_a1
-            open_l = not (g_a <= g_a1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
-                                                          and g_n / rate <= TRACK_SWEEP)))
-        if not open_r and not open_l:
-            state = 2
-            if best > 0.0:
-                state = 1
-        elif b - a + 1 >= TRACK_MAX_SAMPLES:
-            state = 2
-        elif open_r:
-            kn = b + 1
-        else:
-            kn = a - 1
+        if n_eval == 1:
+            # the certificate, from k0's trace point
+            bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, k_from, k_last, k0, px, TRACK_SWEEP,
+                                                                     sigma, lx, ly, lz, cg, sg)
+            rate = rate_v
+            if model >= 3:
+                rate = rate_n
+            if not (bound <= 0.0 and rate > 0.0):
+                state = 2
+        if state == 0:
+            if m > best or (m == best and kn < best_k):
+                best = m
+                best_k = kn
+            if kn == k0 and b == a:
+                g_a, g_a1, g_b, g_b1 = g, g, g, g
+            elif kn == b + 1:
+                g_b1 = g_b
+                g_b = g
+                b = kn
+                if a == b - 1:
+                    g_a1 = g
+            else:
+                g_a1 = g_a
+                g_a = g
+                a = kn
+                if b == a + 1:
+                    g_b1 = g
+            open_r = b < s_last
+            if open_r and b > a:
+                g_n = 2.0 * g_b - g_b1
+                open_r = not (g_b <= g_b1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
+                                                              and g_n / rate <= TRACK_SWEEP)))
+            open_l = a > s_from
+            if open_l and b > a:
+                g_n = 2.0 * g_a - g_a1
+                open_l = not (g_a <= g_a1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
+                                                              and g_n / rate <= TRACK_SWEEP)))
+            if not open_r and not open_l:
+                state = 2
+                if best > 0.0:
+                    state = 1
+            elif b - a + 1 >= TRACK_MAX_SAMPLES:
+                state = 2
+            elif open_r:
+                kn = b + 1
+            else:
+                kn = a - 1
     found = 0
     if state == 1:
         found = 1

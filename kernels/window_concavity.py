@@ -67,11 +67,24 @@ def rail_cells(tf: ti.template(), tin: ti.template(), x_lo, x_hi):
 
 
 @ti.func
-def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_a, px_b, d_min, d_max, c_mid, alz,
+def trace_span(px_mid, k_mid, j_lo, j_hi, d_min, d_max):
+    """Where the trace points (rail local x) of samples j_lo .. j_hi lie, from that of sample k_mid
+    and the bounds d_min, d_max on the spacing of consecutive ones (j_lo <= j_hi)."""
+    x_lo = px_mid + (j_lo - k_mid) * d_max
+    if j_lo >= k_mid:
+        x_lo = px_mid + (j_lo - k_mid) * d_min
+    x_hi = px_mid + (j_hi - k_mid) * d_min
+    if j_hi >= k_mid:
+        x_hi = px_mid + (j_hi - k_mid) * d_max
+    return x_lo, x_hi
+
+
+@ti.func
+def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_mid, d_min, d_max, c_mid, alz,
                 asg, ly, cg, D, ry, rz):
     """window_concavity's bound per block of CONCAVITY_BLOCK centres (the block's own wheel and rail
-    maxima; the trace points of its samples lie within the spacing bounds d_min, d_max from both
-    window ends) and the run of consecutive blocks at or below 0 around the block of centre k_mid:
+    maxima; the trace points of its samples lie within the spacing bounds d_min, d_max from that of
+    sample k_mid, px_mid) and the run of consecutive blocks at or below 0 around the block of centre k_mid:
     the run's largest bound (1e30 where k_mid's block is above 0), its first and last centre."""
     nw = tin[PI["n_wheel"]]
     nr = tin[PI["n_rail"]]
@@ -85,8 +98,7 @@ def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px
     for blk in range(n_blocks):
         c_lo = k_from + 1 + blk * CONCAVITY_BLOCK
         c_hi = ti.min(c_lo + CONCAVITY_BLOCK - 1, k_last - 1)
-        x_lo = ti.max(px_a + (c_lo - 1 - k_from) * d_min, px_b - (k_last - c_lo + 1) * d_max)
-        x_hi = ti.min(px_a + (c_hi + 1 - k_from) * d_max, px_b - (k_last - c_hi - 1) * d_min)
+        x_lo, x_hi = trace_span(px_mid, k_mid, c_lo - 1, c_hi + 1, d_min, d_max)
         i0, i1 = rail_cells(tf, tin, x_lo, x_hi)
         local = ti.Vector([0.0] * 3)     # the block's rail f'' max, |f'| max, wheel D2 h max
         for q in range(3):
@@ -122,15 +134,16 @@ def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px
 
 
 @ti.func
-def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_a, px_b, sweep, sigma, lx,
+def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_mid, sweep, sigma, lx,
                      ly, lz, cg, sg):
     """An upper bound on g_{k+1} - 2 g_k + g_{k-1} for k_from < k < k_last (module docstring) and
     the least rates at which the vertical and the normal line of a window sample enter the rail
     (h'(lam) >= rate, h as in kernels.contact.normal_penetration_bound): a sample lying g > 0 under
     the rail penetrates it by at most g / rate along either, its foot within ``sweep`` of its trace
-    point where g / rate <= sweep. px_a, px_b: the trace points of samples k_from and k_last (rail
-    local x). The bound is 1e30 where it is not formed (the yaw terms' root too small, or the trace
-    points not strictly increasing along the window), a rate 0 where none is positive.
+    point where g / rate <= sweep. px_mid: the trace point of sample k_mid (rail local x). The
+    bound is 1e30 where it is not formed (the yaw terms' root too small, the trace points not
+    strictly increasing along the window, or those of the run, widened by ``sweep``, not inside the
+    rail's samples), a rate 0 where none is positive.
 
     The window's centres k are bounded in blocks of CONCAVITY_BLOCK, each with the wheel's and the
     rail's maxima over its own samples (concave_run), so that a wheel arc and a rail arc far apart
@@ -196,11 +209,16 @@ def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mi
         d_max = spacing + spacing_err
         c_mid = (sigma * lz * sg + ly * cg) / D
         if d_min > 0.0 and c_mid > 0.0:
-            bound, c_first, c_last = concave_run(tf, tin, k_from, k_last, k_mid, px_a, px_b, d_min, d_max, c_mid,
+            bound, c_first, c_last = concave_run(tf, tin, k_from, k_last, k_mid, px_mid, d_min, d_max, c_mid,
                                                  alz, asg, ly, cg, D, ry, rz)
-        # the rates over the run's samples and their rail span (spacing bounds from both window ends)
-        x_lo = ti.max(px_a + (c_first - 1 - k_from) * d_min, px_b - (k_last - c_first + 1) * d_max) - sweep
-        x_hi = ti.min(px_a + (c_last + 1 - k_from) * d_max, px_b - (k_last - c_last - 1) * d_min) + sweep
+        # the rates over the run's samples and their rail span; the span inside the rail's samples
+        # (every penetrating sample of the run counts: its line's foot lies within sweep)
+        x_lo, x_hi = trace_span(px_mid, k_mid, c_first - 1, c_last + 1, d_min, d_max)
+        x_lo -= sweep
+        x_hi += sweep
+        rx0 = tf[PF["rail_x0"]]
+        if x_lo <= rx0 or x_hi >= rx0 + (nr - 1) * tf[PF["rail_dx"]]:
+            bound = 1.0e30
         j0, j1 = rail_cells(tf, tin, x_lo, x_hi)
         s_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F1_ABS, j0, j1)
         t_max = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, c_first - 1, c_last + 1)

@@ -74,23 +74,20 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
         res[i, R["k_from"]] = k_from
         res[i, R["k_last"]] = k_last
         if k_last >= k_from + 4:
-            _t, _ry, _rz, px_a, _pz, _f, _in = scan_sample(tf, k_from, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
-                                                           sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-                                                           o_z, o_dz)
-            _t2, _ry2, _rz2, px_b, _pz2, _f2, _in2 = scan_sample(tf, k_last, sigma, Yw, Zw, lx, ly, lz, D, rdY,
-                                                                 rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
-                                                                 nr, rx0, rdx, o_z, o_dz)
             k0 = ti.min(ti.max(k_deep + ti.cast(poses[i, P["k0_offset"]], ti.i32), k_from + 1), k_last - 1)
-            bound, rate_v, rate_n, run_from, run_last = window_concavity(tf, tin, k_from, k_last, k0, px_a, px_b,
-                                                                         1e-3, sigma, lx, ly, lz, cg, sg)
+            _t, _ry, _rz, px0, _pz, _f, _in = scan_sample(tf, k0, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z,
+                                                          o_dz)
+            bound, rate_v, rate_n, run_from, run_last = window_concavity(tf, tin, k_from, k_last, k0, px0, 1e-3,
+                                                                         sigma, lx, ly, lz, cg, sg)
             res[i, R["bound"]] = bound
             res[i, R["rate_v"]] = rate_v
             res[i, R["rate_n"]] = rate_n
             res[i, R["run_from"]] = run_from
             res[i, R["run_last"]] = run_last
-            found, k_t, n_t, _sf, _sl = zone_track(tf, tin, k0, k_from, k_last + 1, model, sigma, Yw, Zw, lx, ly, lz, D, rdY,
-                                         rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
-                                         it_v, it_n)
+            found, k_t, n_t, _sf, _sl = zone_track(tf, tin, k0, k_from, k_last + 1, model, sigma, Yw, Zw, lx, ly,
+                                                   lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr,
+                                                   rx0, rdx, o_z, o_dz, it_v, it_n)
             res[i, R["found"]] = found
             res[i, R["k_tracked"]] = k_t
             res[i, R["n_tracked"]] = n_t
@@ -196,7 +193,7 @@ def test_tracked_search_chooses_the_scans_sample(pair, taichi_ready):
     four samples off the deepest gap) and no sample of the window outside its concave run
     penetrates (wheel_contacts scans those parts, and the whole window where one does), the
     window's sample-by-sample segment search finds one zone and the same sample; and it proves it on most LMA/CHN60 poses with a third of the scan's
-    samples or fewer (about 7 against 25 here, the two window ends included)."""
+    samples or fewer (about 5 against 25 here)."""
     from fragility.profiles.files import load_profile
 
     tables = build_tables(load_profile(pair[0], kind="wheel"), load_profile(pair[1], kind="rail"),
