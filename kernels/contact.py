@@ -1193,8 +1193,8 @@ def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model,
     while walking:
         mn = -1.0e30
         if kn >= z_lo and kn <= z_hi:
-            mn, _g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
-                                r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+            mn, _g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
+                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             v_lo = ti.min(v_lo, kn)
             v_hi = ti.max(v_hi, kn)
         if phase == 0:
@@ -1247,8 +1247,8 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
                 need = cand_m[j] + cand_e[j] - SCAN_SLACK + MEASURE_SLACK > m
         if need:
             n_ranked += 1
-            mk, _g, _px = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                                o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+            mk, _g, _px = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
+                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
             if mk > m or (mk == m and kk < k):
                 k = kk
                 m = mk

@@ -14,16 +14,17 @@ enters): with Taylor's theorem for f (C1, piecewise cubic),
 and with r = r0 + h_k, rho = N / D (yaw l_x, roll and cant through l_y, l_z, cos g, sin g)
 split into its yaw-free part (l_z / D, -l_y / D) and e_y(t), e_z(t) = O(l_x^2),
 
-    D2 px_k = c_px D2 h_k + cos g D2(r e_y) + sin g D2(r e_z),   c_px = (s l_z cos g - l_y sin g) / D,
-    D2 pz_k = c_pz D2 h_k - sin g D2(r e_y) + cos g D2(r e_z),   c_pz = (-s l_z sin g - l_y cos g) / D,
+    D2 px_k = c_px D2 h_k + sigma cos g D2(r e_y) + sin g D2(r e_z),   c_px = (sigma l_z cos g - l_y sin g) / D,
+    D2 pz_k = c_pz D2 h_k - sigma sin g D2(r e_y) + cos g D2(r e_z),   c_pz = (-sigma l_z sin g - l_y cos g) / D,
 
-(s = sigma, the wheel's side) so D2 g_k <= c_k D2 h_k + (|f'| cos g + sin g) R_y + (|f'| sin g
+(sigma: the wheel's side, +1 left, -1 right) so D2 g_k <= c_k D2 h_k + (|f'| cos g + sin g) R_y + (|f'| sin g
 + cos g) R_z + 1/2 max f'' (dpx_+^2 + dpx_-^2) with c_k = f' c_px - c_pz and R the bounds on
 |D2(r e)| from the product rule D2(ab) = a D2 b + b D2 a + D+a D+b + D-a D-b and Taylor for e(t):
 |D2(r e)| <= r_max (E1 |D2 t| + E2 max|D t|^2) + E0 |D2 h| + 2 max|D h| E1 max|D t|, E0, E1,
 E2 the bounds on |e|, |e'|, |e''| for |t| up to the window's largest wheel slope. Every
-profile quantity is its maximum over the window (kernels.window_bounds' sparse tables); the
-pieces are maximised one by one, which bounds their sum's maximum.
+profile quantity is its maximum (kernels.window_bounds' sparse tables) over the window, or for
+the first and the last term over a block of CONCAVITY_BLOCK centres (concave_run); the pieces
+are maximised one by one, which bounds their sum's maximum.
 """
 
 import taichi as ti
@@ -32,8 +33,8 @@ from kernels.contact_tables import PF, PI
 from kernels.window_bounds import (N_RAIL_CHANNELS, N_WHEEL_CHANNELS, R_F1_ABS, R_F2_MAX, W_D2H, W_D2H_ABS,
                                    W_D2SLOPE_ABS, W_DH_ABS, W_DSLOPE_ABS, W_SLOPE_ABS)
 
-#: the least cos of the yaw terms' square root s = sqrt(1 - l_x^2 (1 + t^2)) the bound is formed
-#: for (below it the certificate is refused)
+#: the least s^2 = 1 - l_x^2 (1 + t^2) (s: the square root in the trace point's yaw terms) the
+#: bound is formed for (below it the certificate is refused)
 S_SQUARED_MIN = 0.25
 #: second differences bounded together (window_concavity): each block of this many centres gets
 #: its own wheel and rail maxima

@@ -192,8 +192,9 @@ def test_tracked_search_chooses_the_scans_sample(pair, taichi_ready):
     """Wherever the tracked search proves its choice (1500 random poses per pair, starting up to
     four samples off the deepest gap) and no sample of the window outside its concave run
     penetrates (wheel_contacts scans those parts, and the whole window where one does), the
-    window's sample-by-sample segment search finds one zone and the same sample; and it proves it on most LMA/CHN60 poses with a third of the scan's
-    samples or fewer (about 5 against 25 here)."""
+    window's sample-by-sample segment search finds one zone and the same sample; and it proves it
+    on most LMA/CHN60 poses with a third of the scan's samples or fewer (about 5 against 26
+    here)."""
     from fragility.profiles.files import load_profile
 
     tables = build_tables(load_profile(pair[0], kind="wheel"), load_profile(pair[1], kind="rail"),
