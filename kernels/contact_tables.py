@@ -342,8 +342,7 @@ def hermite_slope_variation_cumulative(z: np.ndarray, slope: np.ndarray, dx: flo
     d = np.asarray(slope, float) * dx
     u = np.linspace(0.0, 1.0, sub + 1)[None, :]
     z0, z1, d0, d1 = z[:-1, None], z[1:, None], d[:-1, None], d[1:, None]
-    fp = ((6 * u**2 - 6 * u) * z0 + (3 * u**2 - 4 * u + 1) * d0 + (-6 * u**2 + 6 * u) * z1
-          + (3 * u**2 - 2 * u) * d1) / dx
+    fp = window_bounds.hermite_slope(z0, z1, d0, d1, u, dx)
     per_interval = np.abs(np.diff(fp, axis=1)).sum(axis=1)
     return np.concatenate([[0.0], np.cumsum(per_interval)])
 

@@ -28,11 +28,12 @@ R_F2_MAX, R_F1_ABS = range(2)
 N_RAIL_CHANNELS = 2
 
 
-def second_difference(v: np.ndarray) -> np.ndarray:
-    """v[k+1] - 2 v[k] + v[k-1] inside, NOT_DEFINED at both ends."""
+def second_difference(v: np.ndarray, magnitude: bool = False) -> np.ndarray:
+    """v[k+1] - 2 v[k] + v[k-1] (its magnitude with ``magnitude``) inside, NOT_DEFINED at both ends."""
     v = np.asarray(v, float)
     out = np.full(v.size, NOT_DEFINED)
-    out[1:-1] = v[2:] - 2.0 * v[1:-1] + v[:-2]
+    d2 = v[2:] - 2.0 * v[1:-1] + v[:-2]
+    out[1:-1] = np.abs(d2) if magnitude else d2
     return out
 
 
@@ -45,31 +46,33 @@ def forward_difference_abs(v: np.ndarray) -> np.ndarray:
 def wheel_channels(h_m: np.ndarray, slope: np.ndarray) -> np.ndarray:
     """(n, N_WHEEL_CHANNELS) per-sample values of the wheel's radius increment h (m) and slope dh/dx."""
     d2h = second_difference(h_m)
-    d2s = second_difference(slope)
-    d2s[1:-1] = np.abs(d2s[1:-1])
-    cols = {W_D2H: d2h, W_D2H_ABS: np.where(d2h == NOT_DEFINED, NOT_DEFINED, np.abs(d2h)),
+    cols = {W_D2H: d2h, W_D2H_ABS: second_difference(h_m, magnitude=True),
             W_SLOPE_ABS: np.abs(np.asarray(slope, float)), W_DSLOPE_ABS: forward_difference_abs(slope),
-            W_DH_ABS: forward_difference_abs(h_m), W_D2SLOPE_ABS: d2s}
+            W_DH_ABS: forward_difference_abs(h_m), W_D2SLOPE_ABS: second_difference(slope, magnitude=True)}
     return np.stack([cols[c] for c in range(N_WHEEL_CHANNELS)], axis=1)
+
+
+def hermite_slope(z0, z1, d0, d1, u, dx_m: float):
+    """Slope of the cubic Hermite of kernels.contact.rail_profile_at on a cell (values z0, z1,
+    end slopes times the step d0, d1) at u in [0, 1]."""
+    return ((6 * u**2 - 6 * u) * z0 + (3 * u**2 - 4 * u + 1) * d0 + (-6 * u**2 + 6 * u) * z1
+            + (3 * u**2 - 2 * u) * d1) / dx_m
 
 
 def rail_channels(z_m: np.ndarray, slope: np.ndarray, dx_m: float) -> np.ndarray:
     """(n - 1, N_RAIL_CHANNELS) per-cell maxima of the cubic Hermite through the rail samples
     (kernels.contact.rail_profile_at): its second derivative is linear in each cell, so largest at
-    a cell end; its slope is quadratic, so largest in magnitude at an end or at the vertex."""
+    a cell end; its slope is quadratic, so largest in magnitude at an end or where the second
+    derivative vanishes."""
     z = np.asarray(z_m, float)
     d = np.asarray(slope, float) * dx_m
     z0, z1, d0, d1 = z[:-1], z[1:], d[:-1], d[1:]
     f2_start = (-6.0 * z0 - 4.0 * d0 + 6.0 * z1 - 2.0 * d1) / dx_m**2
     f2_end = (6.0 * z0 + 2.0 * d0 - 6.0 * z1 + 4.0 * d1) / dx_m**2
-    # f'(u) dx = a u^2 + b u + c on u in [0, 1]
-    a = 6.0 * z0 + 3.0 * d0 - 6.0 * z1 + 3.0 * d1
-    b = -6.0 * z0 - 4.0 * d0 + 6.0 * z1 - 2.0 * d1
-    c = d0
     with np.errstate(divide="ignore", invalid="ignore"):
-        u_v = np.where(a != 0.0, -b / (2.0 * a), 0.0)
+        u_v = np.where(f2_start != f2_end, f2_start / (f2_start - f2_end), 0.0)
     u_v = np.clip(u_v, 0.0, 1.0)
-    f1 = np.max(np.abs(np.stack([c, a + b + c, a * u_v**2 + b * u_v + c])), axis=0) / dx_m
+    f1 = np.max(np.abs(np.stack([hermite_slope(z0, z1, d0, d1, u, dx_m) for u in (0.0, 1.0, u_v)])), axis=0)
     return np.stack([np.maximum(f2_start, f2_end), f1], axis=1)
 
 
