@@ -43,7 +43,7 @@ import taichi as ti
 from kernels import creep_law
 from kernels import kik_piotrowski_ti as kp
 from kernels import runtime
-from kernels.window_concavity import window_concavity
+from kernels.window_concavity import window_concavity, window_maxima
 from kernels.contact_tables import (C, CREEP_LAW_FIELDS, MAX_CONTACTS, MODELS, N_CONTACT_FIELDS, N_STATE, N_TOTAL,
                                     N_WARM, NEWTON_NORMAL, NEWTON_VERTICAL, PF, PI, S, SCAN_BLOCK, WF, ContactTables)
 
@@ -1256,14 +1256,16 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
 
 
 @ti.func
-def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, sigma, Yw, Zw, lx, ly, lz, D, rdY,
-               rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_case, side, k0, k_from, k_to, model,
+               sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z,
+               o_dz, it_v, it_n):
     """The tracked search of a warm window [k_from, k_to): its one zone's deepest sample, found from
     sample k0 (the last search's choice) without scanning the window, where that is provable.
 
     kernels.window_concavity bounds the second differences of the samples' local-vertical gap g
     over the window's concave run [s_from, s_last] around k0 (the whole window, or the part of it a
-    flange root leaves); at or below 0 the gaps are concave there, so its penetrating samples are
+    flange root leaves), from the profile maxima recorded with the window in ``warm[i_case, side]``
+    (wheel_contacts; [k_from, k_to) must be that record's window); at or below 0 the gaps are concave there, so its penetrating samples are
     one run and, right of the ranked run [a, b], g_{b+j} <= g_b + j (g_b - g_{b-1}) (left alike).
     Samples are ranked (sample_measure) from k0 outwards, the side still open first, until on
     both sides the gap falls and its next value g_n bounds every sample beyond below the best:
@@ -1271,8 +1273,7 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     at which the model's penetration line enters the rail (a sample g under the rail penetrates by
     at most g / rate). Ties go to the lower sample, as in the scan, so the choice is the scan's.
     Returns 1 and the sample, or 0 where no such proof was found within TRACK_MAX_SAMPLES (the
-    caller scans the window), the samples ranked (k0's trace point places the window's samples on
-    the rail for the certificate) and the concave run [s_from, s_last]: where it is not the whole
+    caller scans the window), the samples ranked and the concave run [s_from, s_last]: where it is not the whole
     window, the caller must show that no sample of the rest penetrates (wheel_contacts scans it).
     """
     k_last = k_to - 1
@@ -1287,19 +1288,18 @@ def zone_track(tf: ti.template(), tin: ti.template(), k0, k_from, k_to, model, s
     best = -1.0e30
     best_k = -1
     kn = k0
+    # the certificate, from the profile maxima recorded with the window
+    bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, warm, i_case, side, k_from, k_last, k0, sigma,
+                                                             lx, ly, lz, cg, sg)
+    rate = rate_v
+    if model >= 3:
+        rate = rate_n
+    if not (bound <= 0.0 and rate > 0.0):
+        state = 2
     while state == 0:
-        m, g, px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0,
-                                  r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+        m, g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
+                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
         n_eval += 1
-        if n_eval == 1:
-            # the certificate, from k0's trace point
-            bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, k_from, k_last, k0, px, TRACK_SWEEP,
-                                                                     sigma, lx, ly, lz, cg, sg)
-            rate = rate_v
-            if model >= 3:
-                rate = rate_n
-            if not (bound <= 0.0 and rate > 0.0):
-                state = 2
         if state == 0:
             if m > best or (m == best and kn < best_k):
                 best = m
@@ -1512,10 +1512,15 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     s_from = k_from
     s_last = k_to - 1
     k_prev = ti.cast(warm[i_case, side, WF["k_chosen"]], ti.i32)
-    if is_warm == 1 and tf[PF["tracked_zones"]] > 0.5 and k_prev > k_from and k_prev < k_to - 1:
-        found, k_best, n_t, s_from, s_last = zone_track(tf, tin, k_prev, k_from, k_to, model, sigma, Yw, Zw, lx,
-                                                        ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg, wx0, wdx, b0, r0,
-                                                        o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, _it_n)
+    tracked = tf[PF["tracked_zones"]] > 0.5
+    # the record's certificate tables hold for its window as recorded (not one the scan range clips)
+    whole = (k_from == ti.cast(warm[i_case, side, WF["k_first"]], ti.i32)
+             and k_to == ti.cast(warm[i_case, side, WF["k_last"]], ti.i32) + 1)
+    if is_warm == 1 and tracked and whole and k_prev > k_from and k_prev < k_to - 1:
+        found, k_best, n_t, s_from, s_last = zone_track(tf, tin, warm, i_case, side, k_prev, k_from, k_to, model,
+                                                        sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg,
+                                                        wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
+                                                        it_v, _it_n)
         n_scanned += n_t
         if found == 1:
             part = 0
@@ -1547,6 +1552,14 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
                 n_found = 1
         elif is_warm == 0:
             warm_record(warm, i_case, side, near_lo, near_hi, Yw, Zw, phi, psi, rdY, rdZ, rdg)
+            if tracked and near_lo <= near_hi:
+                # the tracked search's certificate tables, valid while the window stays warm
+                k_ref = (near_lo + near_hi) // 2
+                _t, _ry, _rz, px_ref, _pz, _f0, _in = scan_sample(tf, k_ref, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx,
+                                                                  rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0,
+                                                                  rz0, nr, rx0, rdx, o_z, o_dz)
+                window_maxima(tf, tin, warm, i_case, side, near_lo, near_hi, k_ref, px_ref, WARM_WINDOW, TRACK_SWEEP,
+                              sigma, lx, ly, lz, cg, sg)
         elif n_found == 0:
             # no contact in the window: the lift measure needs the full scan
             k_from = k_lo

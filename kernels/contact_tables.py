@@ -74,12 +74,25 @@ MAX_CONTACTS = 4
 
 #: per-wheel warm-start record of the contact search (kernels.contact.warm_window): whether it
 #: holds a window, the pose of the full scan that set it (wheelset lateral, vertical, roll, yaw;
-#: its rail's lateral, vertical and roll offsets), the window's first and last wheel sample, and
-#: the wheel sample the last search chose (-1: none, or more than one zone; kernels.contact.zone_track)
+#: its rail's lateral, vertical and roll offsets), the window's first and last wheel sample,
+#: the wheel sample the last search chose (-1: none, or more than one zone; kernels.contact.zone_track),
+#: and the tracked search's certificate tables of the window (kernels.window_concavity.window_maxima,
+#: set with the window): its wheel maxima (|D2 h|, |D2 slope|, |slope|, |D slope|, |D h|), its number
+#: of blocks (0: no certificate), then CERT_BLOCK_FIELDS for each of up to CERT_BLOCKS blocks
 WARM_FIELDS = ("valid", "y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma", "k_first", "k_last",
-               "k_chosen")
+               "k_chosen", "cert_d2h_abs", "cert_d2slope_abs", "cert_slope_abs", "cert_dslope_abs", "cert_dh_abs",
+               "cert_blocks")
+#: per block of the certificate: the rail's f'' max and |f'| max over the cells its trace points may
+#: reach while the window is warm, |f'| max over those widened by the tracked search's sweep, whether
+#: that widened span lies inside the rail's samples (1/0), the wheel's D2 h max over its centres and
+#: |slope| max over its samples
+CERT_BLOCK_FIELDS = ("f2_max", "f1_max", "f1_swept_max", "swept_inside", "d2h_max", "slope_max")
+CB = {name: i for i, name in enumerate(CERT_BLOCK_FIELDS)}
+N_CERT_BLOCK = len(CERT_BLOCK_FIELDS)
+CERT_BLOCKS = 16
 WF = {name: i for i, name in enumerate(WARM_FIELDS)}
-N_WARM = len(WARM_FIELDS)
+WF["cert_block0"] = len(WARM_FIELDS)
+N_WARM = len(WARM_FIELDS) + CERT_BLOCKS * N_CERT_BLOCK
 
 #: per-wheel and per-wheelset force/moment totals (track frame; moments about the wheelset centre)
 TOTAL_FIELDS = ("fx", "fy", "fz", "mx", "my", "mz")

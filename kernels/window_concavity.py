@@ -25,11 +25,18 @@ E2 the bounds on |e|, |e'|, |e''| for |t| up to the window's largest wheel slope
 profile quantity is its maximum (kernels.window_bounds' sparse tables) over the window, or for
 the first and the last term over a block of CONCAVITY_BLOCK centres (concave_run); the pieces
 are maximised one by one, which bounds their sum's maximum.
+
+The profile maxima depend on the window and on where its trace points lie on the rail, not on the
+pose itself: :func:`window_maxima` takes them once, when a full scan sets the warm window, over the
+rail cells the trace points may reach while the window stays warm (the motion bound of
+kernels.contact.warm_window: every trace point within ``motion`` of where it lay then), and keeps
+them in the window's record; :func:`window_concavity` forms the bound at each step from those and
+the pose's own terms.
 """
 
 import taichi as ti
 
-from kernels.contact_tables import PF, PI
+from kernels.contact_tables import CB, CERT_BLOCKS, N_CERT_BLOCK, PF, PI, WF
 from kernels.window_bounds import (N_RAIL_CHANNELS, N_WHEEL_CHANNELS, R_F1_ABS, R_F2_MAX, W_D2H, W_D2H_ABS,
                                    W_D2SLOPE_ABS, W_DH_ABS, W_DSLOPE_ABS, W_SLOPE_ABS)
 
@@ -81,35 +88,130 @@ def trace_span(px_mid, k_mid, j_lo, j_hi, d_min, d_max):
 
 
 @ti.func
-def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_mid, d_min, d_max, c_mid, alz,
-                asg, ly, cg, D, ry, rz):
-    """window_concavity's bound per block of CONCAVITY_BLOCK centres (the block's own wheel and rail
-    maxima; the trace points of its samples lie within the spacing bounds d_min, d_max from that of
-    sample k_mid, px_mid) and the run of consecutive blocks at or below 0 around the block of centre k_mid:
-    the run's largest bound (1e30 where k_mid's block is above 0), its first and last centre."""
+def wheel_window_maxima(tf: ti.template(), tin: ti.template(), k_from, k_last):
+    """The window's wheel maxima: |D2 h|, |D2 slope| over the centres, |slope| over the samples,
+    |D slope|, |D h| over the pairs (one call site in a loop: Taichi inlines every call, and each
+    adds front-end time)."""
+    wide = ti.Vector([0.0] * 5)
+    for q in range(5):
+        ch, i0, i1 = W_D2H_ABS, k_from + 1, k_last - 1
+        if q == 1:
+            ch = W_D2SLOPE_ABS
+        elif q == 2:
+            ch, i0, i1 = W_SLOPE_ABS, k_from, k_last
+        elif q == 3:
+            ch, i0 = W_DSLOPE_ABS, k_from
+        elif q == 4:
+            ch, i0 = W_DH_ABS, k_from
+        wide[q] = range_max(tf, tin[PI["w_rmq"]], tin[PI["n_wheel"]], N_WHEEL_CHANNELS, ch, i0, i1)
+    return wide
+
+
+@ti.func
+def pose_terms(tf: ti.template(), wide, sigma, lx, ly, lz, cg, sg):
+    """The pose's terms of the bound (module docstring) from the window's wheel maxima ``wide``:
+    whether they are formed (s^2 >= S_SQUARED_MIN over the window's slopes), D, |l_z|, |sin g|, the
+    bounds R_y, R_z on the yaw terms' second differences, E0y, E0z, the trace points' spacing
+    bounds d_min, d_max along the rail and the main coefficient c_mid."""
+    d2h_abs, d2t, t_max, dt, dh = wide[0], wide[1], wide[2], wide[3], wide[4]
+    h = tf[PF["wheel_dx"]]
+    r_max = tf[PF["wheel_radius_max"]]
+    lx2 = lx * lx
+    D = 1.0 - lx2
+    alz = ti.abs(lz)
+    asg = ti.abs(sg)
+    s2_min = 1.0 - lx2 * (1.0 + t_max * t_max)
+    formed = s2_min >= S_SQUARED_MIN
+    s2_min = ti.max(s2_min, S_SQUARED_MIN)
+    s_min = ti.sqrt(s2_min)
+    yaw_root = lx2 * (1.0 + t_max * t_max) / (1.0 + s_min)        # >= |s - 1|
+    yaw_curv = lx2 / s_min + lx2 * lx2 * t_max * t_max / (s2_min * s_min)   # >= |s''|
+    e0y = (alz * yaw_root + t_max * lx2 * ly) / D
+    e1y = (alz * lx2 * t_max / s_min + lx2 * ly) / D
+    e2y = alz * yaw_curv / D
+    e0z = (ly * yaw_root + t_max * lx2 * alz) / D
+    e1z = (ly * lx2 * t_max / s_min + lx2 * alz) / D
+    e2z = ly * yaw_curv / D
+    ry = r_max * (e1y * d2t + e2y * dt * dt) + e0y * d2h_abs + 2.0 * dh * e1y * dt
+    rz = r_max * (e1z * d2t + e2z * dt * dt) + e0z * d2h_abs + 2.0 * dh * e1z * dt
+    # the trace points' spacing along the rail: h (cos g l_y + s sin g l_z) + D h c_px + error
+    spacing = h * (cg * ly + sigma * sg * lz)
+    spacing_err = (dh * (cg * alz + asg * ly) / D + cg * (dh * e0y + r_max * e1y * dt)
+                   + asg * (dh * e0z + r_max * e1z * dt))
+    c_mid = (sigma * lz * sg + ly * cg) / D
+    return formed, D, alz, asg, ry, rz, e0y, e0z, spacing - spacing_err, spacing + spacing_err, c_mid
+
+
+@ti.func
+def window_maxima(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_case, side, k_from, k_last,
+                  k_ref, px_ref, motion, sweep, sigma, lx, ly, lz, cg, sg):
+    """Record the certificate's profile maxima for the warm window [k_from, k_last] just set in
+    ``warm[i_case, side]`` (kernels.contact_tables.WARM_FIELDS), at the pose of its full scan:
+    the window's wheel maxima, and per block of CONCAVITY_BLOCK centres (CERT_BLOCK_FIELDS) the
+    wheel's, and the rail's over the cells its trace points may reach while they stay within
+    ``motion`` of where they lie now (trace_span from sample k_ref's, px_ref, with this pose's
+    spacing bounds), and within ``motion`` + ``sweep`` for the penetration lines' feet. No
+    certificate (0 blocks) where this pose's terms are not formed or the window has more than
+    CERT_BLOCKS blocks."""
     nw = tin[PI["n_wheel"]]
     nr = tin[PI["n_rail"]]
-    ow = tin[PI["w_rmq"]]
-    orr = tin[PI["r_rmq"]]
+    rx0 = tf[PF["rail_x0"]]
+    rx1 = rx0 + (nr - 1) * tf[PF["rail_dx"]]
+    wide = wheel_window_maxima(tf, tin, k_from, k_last)
+    for q in ti.static(range(5)):
+        warm[i_case, side, WF["cert_d2h_abs"] + q] = wide[q]
+    formed, _D, _alz, _asg, _ry, _rz, _e0y, _e0z, d_min, d_max, _c = pose_terms(tf, wide, sigma, lx, ly, lz, cg, sg)
     n_blocks = (k_last - k_from - 2) // CONCAVITY_BLOCK + 1
+    if not formed or d_min <= 0.0 or n_blocks > CERT_BLOCKS or k_last < k_from + 2:
+        n_blocks = 0
+    warm[i_case, side, WF["cert_blocks"]] = n_blocks
+    for blk in range(n_blocks):
+        c_lo = k_from + 1 + blk * CONCAVITY_BLOCK
+        c_hi = ti.min(c_lo + CONCAVITY_BLOCK - 1, k_last - 1)
+        x_lo, x_hi = trace_span(px_ref, k_ref, c_lo - 1, c_hi + 1, d_min, d_max)
+        i0, i1 = rail_cells(tf, tin, x_lo - motion, x_hi + motion)
+        j0, j1 = rail_cells(tf, tin, x_lo - motion - sweep, x_hi + motion + sweep)
+        o = WF["cert_block0"] + blk * N_CERT_BLOCK
+        for q in range(5):
+            off, n, n_ch, ch, a0, a1 = tin[PI["r_rmq"]], nr - 1, N_RAIL_CHANNELS, R_F2_MAX, i0, i1
+            if q == 1:
+                ch = R_F1_ABS
+            elif q == 2:
+                ch, a0, a1 = R_F1_ABS, j0, j1
+            elif q == 3:
+                off, n, n_ch, ch, a0, a1 = tin[PI["w_rmq"]], nw, N_WHEEL_CHANNELS, W_D2H, c_lo, c_hi
+            elif q == 4:
+                off, n, n_ch, ch, a0, a1 = tin[PI["w_rmq"]], nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, c_lo - 1, c_hi + 1
+            slot = q
+            if q >= 3:
+                slot = q + 1
+            warm[i_case, side, o + slot] = range_max(tf, off, n, n_ch, ch, a0, a1)
+        inside = 0.0
+        if x_lo - motion - sweep > rx0 and x_hi + motion + sweep < rx1:
+            inside = 1.0
+        warm[i_case, side, o + CB["swept_inside"]] = inside
+
+
+@ti.func
+def concave_run(warm: ti.template(), i_case, side, n_blocks, k_from, k_last, k_mid, d_min, d_max, c_mid, alz,
+                asg, ly, cg, D, ry, rz):
+    """window_concavity's bound per block of CONCAVITY_BLOCK centres (the block's own wheel and rail
+    maxima, window_maxima's) and the run of consecutive blocks at or below 0 around the block of
+    centre k_mid: the run's largest bound (1e30 where k_mid's block is above 0 or the run's swept
+    span leaves the rail's samples), its first and last centre, and its rail's largest swept |f'|
+    and wheel's largest |slope| (for the rates)."""
     blk_mid = (k_mid - k_from - 1) // CONCAVITY_BLOCK
     run_lo = 0
     run_hi = n_blocks - 1
     run_max = -1.0e30
+    run_f1 = 0.0
+    run_slope = 0.0
+    run_inside = 1.0
     for blk in range(n_blocks):
-        c_lo = k_from + 1 + blk * CONCAVITY_BLOCK
-        c_hi = ti.min(c_lo + CONCAVITY_BLOCK - 1, k_last - 1)
-        x_lo, x_hi = trace_span(px_mid, k_mid, c_lo - 1, c_hi + 1, d_min, d_max)
-        i0, i1 = rail_cells(tf, tin, x_lo, x_hi)
-        local = ti.Vector([0.0] * 3)     # the block's rail f'' max, |f'| max, wheel D2 h max
-        for q in range(3):
-            off, n, n_ch, ch, a0, a1 = orr, nr - 1, N_RAIL_CHANNELS, R_F2_MAX, i0, i1
-            if q == 1:
-                ch = R_F1_ABS
-            elif q == 2:
-                off, n, n_ch, ch, a0, a1 = ow, nw, N_WHEEL_CHANNELS, W_D2H, c_lo, c_hi
-            local[q] = range_max(tf, off, n, n_ch, ch, a0, a1)
-        f2_max, f1_max, d2h_max = local[0], local[1], local[2]
+        o = WF["cert_block0"] + blk * N_CERT_BLOCK
+        f2_max = warm[i_case, side, o + CB["f2_max"]]
+        f1_max = warm[i_case, side, o + CB["f1_max"]]
+        d2h_max = warm[i_case, side, o + CB["d2h_max"]]
         c_dev = f1_max * (alz * cg + ly * asg) / D
         main = d2h_max * (c_mid - c_dev)
         if d2h_max > 0.0:
@@ -123,28 +225,36 @@ def concave_run(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px
         if b_blk > 0.0 and blk < blk_mid:
             run_lo = blk + 1               # the run starts after this block
             run_max = -1.0e30
+            run_f1 = 0.0
+            run_slope = 0.0
+            run_inside = 1.0
         elif b_blk > 0.0:
             run_hi = blk - 1               # and ends before this one
             break
         else:
             run_max = ti.max(run_max, b_blk)
-    if run_hi < blk_mid:
+            run_f1 = ti.max(run_f1, warm[i_case, side, o + CB["f1_swept_max"]])
+            run_slope = ti.max(run_slope, warm[i_case, side, o + CB["slope_max"]])
+            run_inside = ti.min(run_inside, warm[i_case, side, o + CB["swept_inside"]])
+    if run_hi < blk_mid or run_inside < 0.5:
         run_max = 1.0e30
     return (run_max, k_from + 1 + run_lo * CONCAVITY_BLOCK,
-            ti.min(k_from + CONCAVITY_BLOCK * (run_hi + 1), k_last - 1))
+            ti.min(k_from + CONCAVITY_BLOCK * (run_hi + 1), k_last - 1), run_f1, run_slope)
 
 
 @ti.func
-def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mid, px_mid, sweep, sigma, lx,
-                     ly, lz, cg, sg):
+def window_concavity(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_case, side, k_from, k_last,
+                     k_mid, sigma, lx, ly, lz, cg, sg):
     """An upper bound on g_{k+1} - 2 g_k + g_{k-1} for k_from < k < k_last (module docstring) and
     the least rates at which the vertical and the normal line of a window sample enter the rail
     (h'(lam) >= rate, h as in kernels.contact.normal_penetration_bound): a sample lying g > 0 under
-    the rail penetrates it by at most g / rate along either, its foot within ``sweep`` of its trace
-    point where g / rate <= sweep. px_mid: the trace point of sample k_mid (rail local x). The
-    bound is 1e30 where it is not formed (the yaw terms' root too small, the trace points not
-    strictly increasing along the window, or those of the run, widened by ``sweep``, not inside the
-    rail's samples), a rate 0 where none is positive.
+    the rail penetrates it by at most g / rate along either, its foot within window_maxima's
+    ``sweep`` of its trace point where g / rate <= sweep. The profile maxima are those window_maxima
+    recorded with the warm window in ``warm[i_case, side]``, valid while the window is warm (its
+    trace points within ``motion`` of where they lay); [k_from, k_last] must be that window. The
+    bound is 1e30 where it is not formed (no certificate recorded, the yaw terms' root too small,
+    the trace points not strictly increasing along the window, or those of the run, widened by
+    ``motion`` and ``sweep``, not inside the rail's samples), a rate 0 where none is positive.
 
     The window's centres k are bounded in blocks of CONCAVITY_BLOCK, each with the wheel's and the
     rail's maxima over its own samples (concave_run), so that a wheel arc and a rail arc far apart
@@ -158,71 +268,20 @@ def window_concavity(tf: ti.template(), tin: ti.template(), k_from, k_last, k_mi
     |slope| there; the wheel normal u = (u_x, u_z) (kernels.contact.normal_metric) has
     |u_x| <= cos g (|l_z| / D + E0y + T l_y / sqrt(1 + T^2)) + |sin g| and
     u_z >= cos g (l_y / D - E0z - T |l_z|) / sqrt(1 + T^2) - |sin g| (|l_z| / D + E0y + T l_y),
-    T the window's largest |wheel slope|, and enters at u_z - S |u_x|."""
-    nw = tin[PI["n_wheel"]]
-    nr = tin[PI["n_rail"]]
-    ow = tin[PI["w_rmq"]]
-    orr = tin[PI["r_rmq"]]
-    h = tf[PF["wheel_dx"]]
-    # the window's maxima, from one call site in a loop (Taichi inlines every call: front-end time):
-    # |D2 h|, |D2 slope| over the centres, |slope| over the samples, |D slope|, |D h| over the pairs
+    T the run's largest |wheel slope|, and enters at u_z - S |u_x|."""
     wide = ti.Vector([0.0] * 5)
-    for q in range(5):
-        off, n, n_ch, ch, i0, i1 = ow, nw, N_WHEEL_CHANNELS, W_D2H_ABS, k_from + 1, k_last - 1
-        if q == 1:
-            ch = W_D2SLOPE_ABS
-        elif q == 2:
-            ch, i0, i1 = W_SLOPE_ABS, k_from, k_last
-        elif q == 3:
-            ch, i0 = W_DSLOPE_ABS, k_from
-        elif q == 4:
-            ch, i0 = W_DH_ABS, k_from
-        wide[q] = range_max(tf, off, n, n_ch, ch, i0, i1)
-    d2h_abs, d2t, t_max, dt, dh = wide[0], wide[1], wide[2], wide[3], wide[4]
+    for q in ti.static(range(5)):
+        wide[q] = warm[i_case, side, WF["cert_d2h_abs"] + q]
+    n_blocks = ti.cast(warm[i_case, side, WF["cert_blocks"]], ti.i32)
     bound = 1.0e30
     rate_v = 0.0
     rate_n = 0.0
     c_first = k_from + 1
     c_last = k_last - 1
-    lx2 = lx * lx
-    D = 1.0 - lx2
-    s2_min = 1.0 - lx2 * (1.0 + t_max * t_max)
-    if s2_min >= S_SQUARED_MIN:
-        s_min = ti.sqrt(s2_min)
-        alz = ti.abs(lz)
-        asg = ti.abs(sg)
-        yaw_root = lx2 * (1.0 + t_max * t_max) / (1.0 + s_min)        # >= |s - 1|
-        yaw_curv = lx2 / s_min + lx2 * lx2 * t_max * t_max / (s2_min * s_min)   # >= |s''|
-        e0y = (alz * yaw_root + t_max * lx2 * ly) / D
-        e1y = (alz * lx2 * t_max / s_min + lx2 * ly) / D
-        e2y = alz * yaw_curv / D
-        e0z = (ly * yaw_root + t_max * lx2 * alz) / D
-        e1z = (ly * lx2 * t_max / s_min + lx2 * alz) / D
-        e2z = ly * yaw_curv / D
-        r_max = tf[PF["wheel_radius_max"]]
-        ry = r_max * (e1y * d2t + e2y * dt * dt) + e0y * d2h_abs + 2.0 * dh * e1y * dt
-        rz = r_max * (e1z * d2t + e2z * dt * dt) + e0z * d2h_abs + 2.0 * dh * e1z * dt
-        # the trace points' spacing along the rail: h (cos g l_y + s sin g l_z) + D h c_px + error
-        spacing = h * (cg * ly + sigma * sg * lz)
-        spacing_err = (dh * (cg * alz + asg * ly) / D + cg * (dh * e0y + r_max * e1y * dt)
-                       + asg * (dh * e0z + r_max * e1z * dt))
-        d_min = spacing - spacing_err
-        d_max = spacing + spacing_err
-        c_mid = (sigma * lz * sg + ly * cg) / D
-        if d_min > 0.0 and c_mid > 0.0:
-            bound, c_first, c_last = concave_run(tf, tin, k_from, k_last, k_mid, px_mid, d_min, d_max, c_mid,
-                                                 alz, asg, ly, cg, D, ry, rz)
-        # the rates over the run's samples and their rail span; the span inside the rail's samples
-        # (every penetrating sample of the run counts: its line's foot lies within sweep)
-        x_lo, x_hi = trace_span(px_mid, k_mid, c_first - 1, c_last + 1, d_min, d_max)
-        x_lo -= sweep
-        x_hi += sweep
-        rx0 = tf[PF["rail_x0"]]
-        if x_lo <= rx0 or x_hi >= rx0 + (nr - 1) * tf[PF["rail_dx"]]:
-            bound = 1.0e30
-        j0, j1 = rail_cells(tf, tin, x_lo, x_hi)
-        s_max = range_max(tf, orr, nr - 1, N_RAIL_CHANNELS, R_F1_ABS, j0, j1)
-        t_max = range_max(tf, ow, nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, c_first - 1, c_last + 1)
+    formed, D, alz, asg, ry, rz, e0y, e0z, d_min, d_max, c_mid = pose_terms(tf, wide, sigma, lx, ly, lz, cg, sg)
+    if formed and n_blocks > 0 and d_min > 0.0 and c_mid > 0.0:
+        bound, c_first, c_last, s_max, t_max = concave_run(warm, i_case, side, n_blocks, k_from, k_last, k_mid,
+                                                           d_min, d_max, c_mid, alz, asg, ly, cg, D, ry, rz)
         q_max = ti.sqrt(1.0 + t_max * t_max)
         ny_max = alz / D + e0y + t_max * ly
         ux_max = cg * (alz / D + e0y + t_max * ly / q_max) + asg
