@@ -43,7 +43,7 @@ import taichi as ti
 from kernels import creep_law
 from kernels import kik_piotrowski_ti as kp
 from kernels import runtime
-from kernels.window_concavity import window_concavity, window_maxima
+from kernels.window_concavity import CONCAVITY_BLOCK, block_rate, window_concavity, window_maxima
 from kernels.contact_tables import (C, CREEP_LAW_FIELDS, MAX_CONTACTS, MODELS, N_CONTACT_FIELDS, N_STATE, N_TOTAL,
                                     N_WARM, NEWTON_NORMAL, NEWTON_VERTICAL, PF, PI, S, SCAN_BLOCK, WF, ContactTables)
 
@@ -83,34 +83,31 @@ TRACK_SWEEP = 1.0e-3
 
 # ------------------------------------------------------------------------------ profile lookups
 @ti.func
-def rail_profile_at(tf: ti.template(), n, x0, dx, oz, odz, x):
-    """Rail height and slope at local x (m): cubic Hermite, linear beyond the sampled span.
+def rail_profile_at(tf: ti.template(), n, x0, dx, oc, x):
+    """Rail height and slope at local x (m): the cubic Hermite on the samples' heights and slopes,
+    evaluated from its per-cell coefficients (kernels.contact_tables.hermite_coefficients, at tf[oc]),
+    linear beyond the sampled span.
 
-    Table values (sample count, origin, step, block offsets) are passed in, hoisted by the caller."""
+    Table values (sample count, origin, step, coefficient offset) are passed in, hoisted by the caller."""
     inv_dx = 1.0 / dx
     u = (x - x0) * inv_dx
-    f = 0.0
-    fp = 0.0
     inside = 0
-    if u < 0.0:
-        f = tf[oz] + tf[odz] * (x - x0)
-        fp = tf[odz]
-    elif u > n - 1:
-        f = tf[oz + n - 1] + tf[odz + n - 1] * (x - (x0 + (n - 1) * dx))
-        fp = tf[odz + n - 1]
-    else:
+    i = 0
+    if u > n - 1:
+        i = n - 1                  # its row: the last sample's height and slope, no curvature
+    elif u >= 0.0:
         inside = 1
         i = ti.min(ti.cast(ti.floor(u), ti.i32), n - 2)
-        t = u - i
-        t2 = t * t
-        t3 = t2 * t
-        z0 = tf[oz + i]
-        z1 = tf[oz + i + 1]
-        d0 = tf[odz + i] * dx
-        d1 = tf[odz + i + 1] * dx
-        f = (2 * t3 - 3 * t2 + 1) * z0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * z1 + (t3 - t2) * d1
-        fp = ((6 * t2 - 6 * t) * z0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * z1
-              + (3 * t2 - 2 * t) * d1) * inv_dx
+    t = u - i
+    c0 = tf[oc + 4 * i]
+    c1 = tf[oc + 4 * i + 1]
+    c2 = tf[oc + 4 * i + 2]
+    c3 = tf[oc + 4 * i + 3]
+    if u < 0.0:
+        c2 = 0.0
+        c3 = 0.0
+    f = c0 + t * (c1 + t * (c2 + t * c3))
+    fp = (c1 + t * (2.0 * c2 + 3.0 * t * c3)) * inv_dx
     return f, fp, inside
 
 
@@ -126,16 +123,15 @@ def rail_span_flag(n, x0, dx, x):
 
 @ti.func
 def rail_profile(tf: ti.template(), tin: ti.template(), x):
-    return rail_profile_at(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]],
-                           tin[PI["r_dz"]], x)
+    return rail_profile_at(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_coef"]], x)
 
 
 @ti.func
-def newton_to_rail(tf: ti.template(), n, x0, dx, oz, odz, px, pz, ux, uz, lam0, iters):
+def newton_to_rail(tf: ti.template(), n, x0, dx, oc, px, pz, ux, uz, lam0, iters):
     """Newton for lam: p + lam u (rail local frame) on the rail surface (hoisted table values)."""
     lam = lam0
     for _ in range(iters):
-        f, fp, _ins = rail_profile_at(tf, n, x0, dx, oz, odz, px + lam * ux)
+        f, fp, _ins = rail_profile_at(tf, n, x0, dx, oc, px + lam * ux)
         lam = lam - (pz + lam * uz - f) / (uz - fp * ux)
     return lam, px + lam * ux, rail_span_flag(n, x0, dx, px + lam * ux)
 
@@ -143,8 +139,8 @@ def newton_to_rail(tf: ti.template(), n, x0, dx, oz, odz, px, pz, ux, uz, lam0, 
 @ti.func
 def line_to_rail(tf: ti.template(), tin: ti.template(), px, pz, ux, uz, lam0, iters):
     """Newton for lam: p + lam u (rail local frame) on the rail surface."""
-    return newton_to_rail(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]],
-                          tin[PI["r_dz"]], px, pz, ux, uz, lam0, iters)
+    return newton_to_rail(tf, tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_coef"]], px, pz,
+                          ux, uz, lam0, iters)
 
 
 @ti.func
@@ -260,7 +256,7 @@ def she_factor(f_lin, mu_n):
 
 @ti.func
 def scan_sample(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s,
-                ry0, rz0, nr, rx0, rdx, o_z, o_dz):
+                ry0, rz0, nr, rx0, rdx, o_rc, o_dz):
     """Trace point of wheel sample k in the rail's local frame and the rail height under it
     (table values hoisted by the caller): slope t, rho_y, rho_z, px, pz, rail height f0, inside."""
     xw = wx0 + k * wdx
@@ -277,19 +273,19 @@ def scan_sample(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg
     Zt = Z - rdZ - rz0
     px = Yt * cg + Zt * sg
     pz = -Yt * sg + Zt * cg
-    f0, _fp, in0 = rail_profile_at(tf, nr, rx0, rdx, o_z, o_dz, px)
+    f0, _fp, in0 = rail_profile_at(tf, nr, rx0, rdx, o_rc, px)
     return t, rho_y, rho_z, px, pz, f0, in0
 
 
 @ti.func
-def vertical_penetration(tf: ti.template(), nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, iters):
+def vertical_penetration(tf: ti.template(), nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, iters):
     """Vertical penetration of a scanned sample and whether it lies over the rail. Samples well
     clear of the rail (local-vertical gap f0 - pz below -SKIP_GAP) cannot penetrate: their Newton
     iterations are skipped and the gap estimate serves the wheel-lift measure."""
     lam_v = f0 - pz
     in_v = in0
     if lam_v > -SKIP_GAP:
-        lam_v, _xv, in_v = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, sg, cg, f0 - pz, iters)
+        lam_v, _xv, in_v = newton_to_rail(tf, nr, rx0, rdx, o_rc, px, pz, sg, cg, f0 - pz, iters)
     return lam_v, in_v
 
 
@@ -956,7 +952,7 @@ def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_c
 
 @ti.func
 def normal_metric(tf: ti.template(), tin: ti.template(), t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v,
-                  prune, in_zone, best, nr, rx0, rdx, o_z, o_dz, iters):
+                  prune, in_zone, best, nr, rx0, rdx, o_rc, o_dz, iters):
     """Normal penetration of a penetrating scanned sample, by which Models 3-4 rank a zone's
     samples (Eq. 3): Newton along the wheel normal (rail local frame) from the vertical estimate.
     A sample whose normal penetration provably stays below the zone's best so far cannot be its
@@ -971,21 +967,21 @@ def normal_metric(tf: ti.template(), tin: ti.template(), t, rho_y, rho_z, ly, lz
                                                            o_dz) < best - NORMAL_BOUND_SLACK:
         metric = -1.0e30
     else:
-        lam_n, _xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_z, o_dz, px, pz, ux, uz, lam_v * (-nZ), iters)
+        lam_n, _xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_rc, px, pz, ux, uz, lam_v * (-nZ), iters)
         metric = lam_n
     return metric
 
 
 @ti.func
 def largest_vertical_penetration(tf: ti.template(), k_lo, k_hi, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                 wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, iters):
+                                 wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, iters):
     """Largest vertical penetration over the wheel samples k_lo .. k_hi - 1 lying over the rail
     (negative: the smallest wheel-rail gap, the wheel-lift measure), every sample evaluated."""
     lam_max = -1.0e30
     for k in range(k_lo, k_hi):
         _t, _ry, _rz, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
-        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, iters)
+                                                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, iters)
         if in_v == 1 and lam_v > lam_max:
             lam_max = lam_v
     return lam_max
@@ -1114,18 +1110,18 @@ BLOCK_OPEN, BLOCK_CLEAR, BLOCK_INSIDE = 0, 1, 2
 @ti.func
 def scan_constants(tf: ti.template(), tin: ti.template()):
     """The table values of the scan's hot loop, loaded once: wheel x0, dx, b0, r0, wheel height and
-    slope offsets, rail sample count, x0, dx, height and slope offsets, rail placement (y0, z0),
+    slope offsets, rail sample count, x0, dx, Hermite coefficient and slope offsets, rail placement (y0, z0),
     and the scan's Newton iterations (it only picks each zone's sample: write_contact solves the
     chosen sample and its neighbours again with NEWTON_VERTICAL / NEWTON_NORMAL)."""
     return (tf[PF["wheel_x0"]], tf[PF["wheel_dx"]], tf[PF["b0"]], tf[PF["r0"]], tin[PI["w_h"]], tin[PI["w_slope"]],
-            tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_z"]], tin[PI["r_dz"]],
+            tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_coef"]], tin[PI["r_dz"]],
             tf[PF["rail_y0"]], tf[PF["rail_z0"]], tin[PI["scan_newton_vertical"]], tin[PI["scan_newton_normal"]])
 
 
 @ti.func
 def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coarse, track_near, near_lo, near_hi,
                sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-               o_z, o_dz):
+               o_rc, o_dz):
     """The block of wheel samples k .. kb = k + SCAN_BLOCK, whose first sample is (px, pz, f0, in0, t):
     its far end kb (scan_sample's values, kept by the caller for the next step), the gap's bound
     on it (scan_block_bound) and the verdict: BLOCK_CLEAR where no sample can touch (the local-
@@ -1134,7 +1130,7 @@ def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coa
     with ``track_near`` the warm window [near_lo, near_hi] widened by the samples it may hold."""
     kb = k + SCAN_BLOCK
     c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in = scan_sample(tf, kb, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z,
+                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc,
                                                           o_dz)
     excess = scan_block_bound(tf, tin, k, t, px, c_px, ti.abs(lz) + ti.abs(sg) + 0.01, lx * lx, r0, wdx, nr, rx0,
                               rdx, o_dz)
@@ -1156,26 +1152,26 @@ def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coa
 
 @ti.func
 def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n):
     """The scan's ranking measure of wheel sample k (vertical penetration for Models 1-2, normal
     for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate,
     its local-vertical gap f0 - pz (positive: under the rail surface) and its trace point's rail
     local x."""
     t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
-                                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
-    lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
+                                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+    lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, it_v)
     metric = -1.0e30
     if in_v == 1 and lam_v > 0.0:
         metric = lam_v
         if model >= 3:
             metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, False, 0,
-                                   0.0, nr, rx0, rdx, o_z, o_dz, it_n)
+                                   0.0, nr, rx0, rdx, o_rc, o_dz, it_n)
     return metric, f0 - pz, px
 
 
 @ti.func
 def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D,
-               rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n):
+               rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n):
     """From sample k0 (measure m0) of the zone [z_lo, z_hi], step to the deeper neighbour while
     the measure grows (both neighbours probed first; ties go to the lower sample): a local
     maximum, the start of zone_deepest's bound test. Returns it, its measure and the range of
@@ -1194,7 +1190,7 @@ def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model,
         mn = -1.0e30
         if kn >= z_lo and kn <= z_hi:
             mn, _g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
-                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n)
             v_lo = ti.min(v_lo, kn)
             v_hi = ti.max(v_hi, kn)
         if phase == 0:
@@ -1224,7 +1220,7 @@ def zone_climb(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, model,
 @ti.func
 def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand, model,
                  sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx,
-                 o_z, o_dz, it_v, it_n):
+                 o_rc, o_dz, it_v, it_n):
     """The deepest sample of a zone [z_lo, z_hi] whose coarse blocks were ranked at their ends
     only (segment_search): cand_k[j], cand_m[j], cand_e[j] (j < n_cand) are each coarse block's
     first sample, the larger measure of its two ends and the gap's bound on its rise inside
@@ -1234,7 +1230,7 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
     (too many blocks to record): every sample of the zone is ranked. Returns the sample, its
     measure and the number of samples ranked here."""
     k, m, v_lo, v_hi = zone_climb(tf, tin, k0, m0, z_lo, z_hi, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
-                                  sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                                  sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n)
     n_ranked = v_hi - v_lo             # the samples the climb ranked, k0 not counted
     overflow = n_cand > ZONE_BLOCKS
     j = 0
@@ -1248,7 +1244,7 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
         if need:
             n_ranked += 1
             mk, _g, _px = sample_measure(tf, tin, kk, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0,
-                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                                         wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n)
             if mk > m or (mk == m and kk < k):
                 k = kk
                 m = mk
@@ -1256,8 +1252,45 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
 
 
 @ti.func
+def fall_bounds(warm: ti.template(), i_case, side, k_from, k_last, model, terms, k_end, k_stop, step, g_end, fall,
+                bound, best):
+    """Whether no sample beyond k_end (step +1: up to k_stop, -1: down to it) of a concave run can
+    rank above ``best`` (zone_track): with the gap's last fall g_end - g_prev = ``fall`` <= 0 and
+    every second difference <= ``bound`` <= 0, the sample j steps beyond has
+    g <= G_j = g_end + j fall + bound j (j + 1) / 2, falling with j, and a sample g under the rail
+    penetrates by at most g / rate (its foot within TRACK_SWEEP where g / rate <= TRACK_SWEEP),
+    the rate of its certificate block (kernels.window_concavity.block_rate). Each block is tested
+    at its first sample beyond k_end, until G <= 0 (none beyond penetrates) or k_stop."""
+    proved = True
+    j = 1
+    searching = True
+    while searching:
+        k = k_end + step * j
+        G = g_end + j * fall + 0.5 * bound * j * (j + 1)
+        if G <= 0.0:
+            searching = False
+        else:
+            rate = block_rate(warm, i_case, side, k_from, k_last, k, model, terms)
+            if not (rate > 0.0 and G / rate + MEASURE_SLACK < best and G / rate <= TRACK_SWEEP):
+                proved = False
+                searching = False
+            elif (k - k_stop) * step >= 0:
+                searching = False
+            else:
+                # the first sample of the next block that way (sample k_from + 1 + 8 b starts block b)
+                blk = ti.max((k - k_from - 1) // CONCAVITY_BLOCK, 0)
+                k_next = k_from + blk * CONCAVITY_BLOCK
+                if step > 0:
+                    k_next = k_from + 1 + (blk + 1) * CONCAVITY_BLOCK
+                if (k_next - k_stop) * step > 0:
+                    searching = False
+                j = (k_next - k_end) * step
+    return proved
+
+
+@ti.func
 def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_case, side, k0, k_from, k_to, model,
-               sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z,
+               sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc,
                o_dz, it_v, it_n):
     """The tracked search of a warm window [k_from, k_to): its one zone's deepest sample, found from
     sample k0 (the last search's choice) without scanning the window, where that is provable.
@@ -1278,66 +1311,61 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
     """
     k_last = k_to - 1
     n_eval = 0
-    state = 0                      # 0: ranking, 1: proved, 2: no proof
-    rate = 0.0
-    s_from = k_from                # the concave run of the window the proof covers
-    s_last = k_last
-    a = k0
-    b = k0
+    a = k0 - 1                     # the ranked run [a, b]
+    b = k0 + 1
     g_a, g_a1, g_b, g_b1 = 0.0, 0.0, 0.0, 0.0     # the gaps at a, a + 1, b - 1 and b
     best = -1.0e30
     best_k = -1
-    kn = k0
     # the certificate, from the profile maxima recorded with the window
-    bound, rate_v, rate_n, s_from, s_last = window_concavity(tf, tin, warm, i_case, side, k_from, k_last, k0, sigma,
-                                                             lx, ly, lz, cg, sg)
-    rate = rate_v
-    if model >= 3:
-        rate = rate_n
-    if not (bound <= 0.0 and rate > 0.0):
-        state = 2
+    bound, s_from, s_last, terms = window_concavity(tf, tin, warm, i_case, side, k_from, k_last, k0, sigma, lx, ly,
+                                                    lz, cg, sg)
+    state = 2                      # 0: ranking, 1: proved, 2: no proof
+    if bound <= 0.0:
+        state = 0
+        # k0 and its neighbours, independent of each other (lying in the run: k0's block is in it)
+        g3 = ti.Vector([0.0, 0.0, 0.0])
+        for q in ti.static(range(3)):
+            m, g3[q], _px = sample_measure(tf, tin, k0 - 1 + q, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
+                                           sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v,
+                                           it_n)
+            if m > best:
+                best = m
+                best_k = k0 - 1 + q
+        n_eval = 3
+        g_a, g_a1, g_b1, g_b = g3[0], g3[1], g3[1], g3[2]
     while state == 0:
-        m, g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
-                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
-        n_eval += 1
-        if state == 0:
+        open_r = b < s_last
+        if open_r and g_b <= g_b1:
+            open_r = not fall_bounds(warm, i_case, side, k_from, k_last, model, terms, b, s_last, 1, g_b,
+                                     g_b - g_b1, bound, best)
+        open_l = a > s_from
+        if open_l and g_a <= g_a1:
+            open_l = not fall_bounds(warm, i_case, side, k_from, k_last, model, terms, a, s_from, -1, g_a,
+                                     g_a - g_a1, bound, best)
+        if not open_r and not open_l:
+            state = 2
+            if best > 0.0:
+                state = 1
+        elif b - a + 1 >= TRACK_MAX_SAMPLES:
+            state = 2
+        else:
+            kn = a - 1
+            if open_r:
+                kn = b + 1
+            m, g, _px = sample_measure(tf, tin, kn, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
+                                       b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n)
+            n_eval += 1
             if m > best or (m == best and kn < best_k):
                 best = m
                 best_k = kn
-            if kn == k0 and b == a:
-                g_a, g_a1, g_b, g_b1 = g, g, g, g
-            elif kn == b + 1:
+            if kn == b + 1:
                 g_b1 = g_b
                 g_b = g
                 b = kn
-                if a == b - 1:
-                    g_a1 = g
             else:
                 g_a1 = g_a
                 g_a = g
                 a = kn
-                if b == a + 1:
-                    g_b1 = g
-            open_r = b < s_last
-            if open_r and b > a:
-                g_n = 2.0 * g_b - g_b1
-                open_r = not (g_b <= g_b1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
-                                                              and g_n / rate <= TRACK_SWEEP)))
-            open_l = a > s_from
-            if open_l and b > a:
-                g_n = 2.0 * g_a - g_a1
-                open_l = not (g_a <= g_a1 and (g_n <= 0.0 or (g_n / rate + MEASURE_SLACK < best
-                                                              and g_n / rate <= TRACK_SWEEP)))
-            if not open_r and not open_l:
-                state = 2
-                if best > 0.0:
-                    state = 1
-            elif b - a + 1 >= TRACK_MAX_SAMPLES:
-                state = 2
-            elif open_r:
-                kn = b + 1
-            else:
-                kn = a - 1
     found = 0
     if state == 1:
         found = 1
@@ -1381,7 +1409,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
     lam_max = -1.0e30
     near_lo = k_to
     near_hi = k_from - 1
-    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_z, o_dz, ry0, rz0, it_v, it_n = scan_constants(tf, tin)
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, o_dz, ry0, rz0, it_v, it_n = scan_constants(tf, tin)
     D = 1.0 - lx * lx
     coarse = fast and tf[PF["coarse_zones"]] > 0.5
     skip_to = k_from
@@ -1400,11 +1428,11 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                 n_scanned += 1
                 t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
                                                                sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                               rdx, o_z, o_dz)
+                                                               rdx, o_rc, o_dz)
             if fast and (k - k_from) % SCAN_BLOCK == 0 and k + SCAN_BLOCK < k_to:
                 c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in, excess, cls, near_lo, near_hi = block_test(
                     tf, tin, k, px, pz, f0, in0, t, coarse, track_near, near_lo, near_hi, sigma, Yw, Zw, lx, ly, lz,
-                    D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz)
+                    D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
                 c_k = k + SCAN_BLOCK
                 n_scanned += 1
                 if cls != BLOCK_OPEN:
@@ -1414,7 +1442,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                                                                                  rdx, o_dz) < WARM_WINDOW):
                 near_lo = ti.min(near_lo, k)
                 near_hi = ti.max(near_hi, k)
-            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_z, o_dz, px, pz, f0, in0, cg, sg, it_v)
+            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, it_v)
             if in_v == 1 and lam_v > lam_max:
                 lam_max = lam_v
             pen = in_v == 1 and lam_v > 0.0
@@ -1429,7 +1457,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                 if model >= 3:
                     # a coarse block's ends are ranked in full: they bound its inside
                     metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v,
-                                           prune and not (inside or ends_block), in_zone, best, nr, rx0, rdx, o_z,
+                                           prune and not (inside or ends_block), in_zone, best, nr, rx0, rdx, o_rc,
                                            o_dz, it_n)
                 if metric > best:
                     best = metric
@@ -1453,7 +1481,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
             if z_coarse == 1:
                 best_k, best, n_more = zone_deepest(
                     tf, tin, best_k, best, z_lo, z_hi, cand_k, cand_m, cand_e, n_cand, model, sigma, Yw, Zw, lx, ly,
-                    lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz, it_v, it_n)
+                    lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n)
                 n_scanned += n_more
             if model != 1 and n_found < MAX_CONTACTS:
                 out[i_case, side, n_found, C["x_wheel"]] = best_k
@@ -1487,7 +1515,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     cg = ti.cos(gam)
     sg = ti.sin(gam)
     nw = tin[PI["n_wheel"]]
-    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_z, o_dz, ry0, rz0, it_v, _it_n = scan_constants(tf, tin)
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, o_dz, ry0, rz0, it_v, _it_n = scan_constants(tf, tin)
     # only wheel samples lying over the rail can touch it: x_w = x_r + Y_r0 - b0 + sigma (dY - Y_w),
     # widened by SCAN_MARGIN for roll, yaw and cant (samples outside are never inside the rail span)
     shift = ry0 - b0 + sigma * (rdY - Yw)
@@ -1519,7 +1547,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     if is_warm == 1 and tracked and whole and k_prev > k_from and k_prev < k_to - 1:
         found, k_best, n_t, s_from, s_last = zone_track(tf, tin, warm, i_case, side, k_prev, k_from, k_to, model,
                                                         sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg,
-                                                        wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
+                                                        wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz,
                                                         it_v, _it_n)
         n_scanned += n_t
         if found == 1:
@@ -1557,7 +1585,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
                 k_ref = (near_lo + near_hi) // 2
                 _t, _ry, _rz, px_ref, _pz, _f0, _in = scan_sample(tf, k_ref, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx,
                                                                   rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0,
-                                                                  rz0, nr, rx0, rdx, o_z, o_dz)
+                                                                  rz0, nr, rx0, rdx, o_rc, o_dz)
                 window_maxima(tf, tin, warm, i_case, side, near_lo, near_hi, k_ref, px_ref, WARM_WINDOW, TRACK_SWEEP,
                               sigma, lx, ly, lz, cg, sg)
         elif n_found == 0:
@@ -1569,7 +1597,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     if fast and n_found == 0:
         # no contact: the lift measure is the largest gap over every sample, skipped ones included
         lam_max = largest_vertical_penetration(tf, k_lo, k_hi, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ,
-                                               cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
+                                               cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz,
                                                it_v)
         n_scanned += k_hi - k_lo
     # the sample chosen, where one zone was found: the tracked search's start at the next step

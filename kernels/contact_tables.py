@@ -82,11 +82,11 @@ MAX_CONTACTS = 4
 WARM_FIELDS = ("valid", "y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma", "k_first", "k_last",
                "k_chosen", "cert_d2h_abs", "cert_d2slope_abs", "cert_slope_abs", "cert_dslope_abs", "cert_dh_abs",
                "cert_blocks")
-#: per block of the certificate: the rail's f'' max and |f'| max over the cells its trace points may
-#: reach while the window is warm, |f'| max over those widened by the tracked search's sweep, whether
-#: that widened span lies inside the rail's samples (1/0), the wheel's D2 h max over its centres and
-#: |slope| max over its samples
-CERT_BLOCK_FIELDS = ("f2_max", "f1_max", "f1_swept_max", "swept_inside", "d2h_max", "slope_max")
+#: per block of the certificate: the rail's f'' max (1e30 where the span below, widened by the
+#: tracked search's sweep, leaves the rail's samples: no certificate for the block) and |f'| max over
+#: the cells its trace points may reach while the window is warm, |f'| max over those widened by the
+#: sweep, the wheel's D2 h max over its centres, |slope| max T over its samples and 1 / sqrt(1 + T^2)
+CERT_BLOCK_FIELDS = ("f2_max", "f1_max", "f1_swept_max", "d2h_max", "slope_max", "slope_inv_q")
 CB = {name: i for i, name in enumerate(CERT_BLOCK_FIELDS)}
 N_CERT_BLOCK = len(CERT_BLOCK_FIELDS)
 CERT_BLOCKS = 16
@@ -112,6 +112,7 @@ INT_SLOTS = (
     "h_g", "h_m", "h_n", "h_s", "k_c",
     "w_seg", "w_flange", "r_seg", "w_tv_cum", "r_tv_cum",
     "w_curv_tv_cum", "w_kmom", "r_kmom", "scan_newton_vertical", "scan_newton_normal", "w_rmq", "r_rmq",
+    "r_coef",
 )
 PF = {name: i for i, name in enumerate(FLOAT_SLOTS)}
 PI = {name: i for i, name in enumerate(INT_SLOTS)}
@@ -299,6 +300,7 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     float_blocks = {
         "w_h": wheel.h_mm * 1e-3, "w_slope": wheel.slope, "w_kappa": wheel.curvature_per_m,
         "r_z": rail.h_mm * 1e-3, "r_dz": rail.slope, "r_kappa": rail.curvature_per_m,
+        "r_coef": hermite_coefficients(rail.h_mm * 1e-3, rail.slope, rail.step_mm * 1e-3),
         "h_g": ht.g, "h_m": ht.m, "h_n": ht.n, "h_s": ht.S, "k_c": kt.C.reshape(-1),
         "w_tv_cum": slope_variation_cumulative(wheel.slope),
         # second derivative of the wheel's radius along the profile, h'' = kappa (1 + h'^2)^1.5
@@ -340,6 +342,23 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     return ContactTables(assembly=asm, wheel=wheel, rail=rail, rail_y0=rail_y0, rail_z0=rail_z0,
                          hertz_table=ht, kalker_table=kt,
                          floats=np.concatenate(parts), ints=np.concatenate(iparts).astype(np.int32))
+
+
+def hermite_coefficients(z: np.ndarray, slope: np.ndarray, dx: float) -> np.ndarray:
+    """The cubic Hermite on heights z and slopes at samples dx apart as per-cell polynomials in the
+    cell's local coordinate t in [0, 1]: row i holds (c0, c1, c2, c3), f = c0 + c1 t + c2 t^2 +
+    c3 t^3 between samples i and i + 1 (the Hermite basis expanded: c0 = z_i, c1 = d_i,
+    c2 = 3 (z_{i+1} - z_i) - 2 d_i - d_{i+1}, c3 = 2 (z_i - z_{i+1}) + d_i + d_{i+1}, d = slope dx);
+    the last row (z_{n-1}, d_{n-1}, 0, 0) continues the profile linearly beyond its end
+    (kernels.contact.rail_profile_at; flattened row by row, 4 n values)."""
+    z = np.asarray(z, float)
+    d = np.asarray(slope, float) * dx
+    c = np.zeros((z.size, 4))
+    c[:, 0] = z
+    c[:, 1] = d
+    c[:-1, 2] = 3.0 * (z[1:] - z[:-1]) - 2.0 * d[:-1] - d[1:]
+    c[:-1, 3] = 2.0 * (z[:-1] - z[1:]) + d[:-1] + d[1:]
+    return c.reshape(-1)
 
 
 def slope_variation_cumulative(slope: np.ndarray) -> np.ndarray:

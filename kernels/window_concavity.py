@@ -110,14 +110,14 @@ def wheel_window_maxima(tf: ti.template(), tin: ti.template(), k_from, k_last):
 @ti.func
 def pose_terms(tf: ti.template(), wide, sigma, lx, ly, lz, cg, sg):
     """The pose's terms of the bound (module docstring) from the window's wheel maxima ``wide``:
-    whether they are formed (s^2 >= S_SQUARED_MIN over the window's slopes), D, |l_z|, |sin g|, the
+    whether they are formed (s^2 >= S_SQUARED_MIN over the window's slopes), 1 / D, |l_z|, |sin g|, the
     bounds R_y, R_z on the yaw terms' second differences, E0y, E0z, the trace points' spacing
     bounds d_min, d_max along the rail and the main coefficient c_mid."""
     d2h_abs, d2t, t_max, dt, dh = wide[0], wide[1], wide[2], wide[3], wide[4]
     h = tf[PF["wheel_dx"]]
     r_max = tf[PF["wheel_radius_max"]]
     lx2 = lx * lx
-    D = 1.0 - lx2
+    inv_D = 1.0 / (1.0 - lx2)
     alz = ti.abs(lz)
     asg = ti.abs(sg)
     s2_min = 1.0 - lx2 * (1.0 + t_max * t_max)
@@ -126,20 +126,20 @@ def pose_terms(tf: ti.template(), wide, sigma, lx, ly, lz, cg, sg):
     s_min = ti.sqrt(s2_min)
     yaw_root = lx2 * (1.0 + t_max * t_max) / (1.0 + s_min)        # >= |s - 1|
     yaw_curv = lx2 / s_min + lx2 * lx2 * t_max * t_max / (s2_min * s_min)   # >= |s''|
-    e0y = (alz * yaw_root + t_max * lx2 * ly) / D
-    e1y = (alz * lx2 * t_max / s_min + lx2 * ly) / D
-    e2y = alz * yaw_curv / D
-    e0z = (ly * yaw_root + t_max * lx2 * alz) / D
-    e1z = (ly * lx2 * t_max / s_min + lx2 * alz) / D
-    e2z = ly * yaw_curv / D
+    e0y = (alz * yaw_root + t_max * lx2 * ly) * inv_D
+    e1y = (alz * lx2 * t_max / s_min + lx2 * ly) * inv_D
+    e2y = alz * yaw_curv * inv_D
+    e0z = (ly * yaw_root + t_max * lx2 * alz) * inv_D
+    e1z = (ly * lx2 * t_max / s_min + lx2 * alz) * inv_D
+    e2z = ly * yaw_curv * inv_D
     ry = r_max * (e1y * d2t + e2y * dt * dt) + e0y * d2h_abs + 2.0 * dh * e1y * dt
     rz = r_max * (e1z * d2t + e2z * dt * dt) + e0z * d2h_abs + 2.0 * dh * e1z * dt
     # the trace points' spacing along the rail: h (cos g l_y + s sin g l_z) + D h c_px + error
     spacing = h * (cg * ly + sigma * sg * lz)
-    spacing_err = (dh * (cg * alz + asg * ly) / D + cg * (dh * e0y + r_max * e1y * dt)
+    spacing_err = (dh * (cg * alz + asg * ly) * inv_D + cg * (dh * e0y + r_max * e1y * dt)
                    + asg * (dh * e0z + r_max * e1z * dt))
-    c_mid = (sigma * lz * sg + ly * cg) / D
-    return formed, D, alz, asg, ry, rz, e0y, e0z, spacing - spacing_err, spacing + spacing_err, c_mid
+    c_mid = (sigma * lz * sg + ly * cg) * inv_D
+    return formed, inv_D, alz, asg, ry, rz, e0y, e0z, spacing - spacing_err, spacing + spacing_err, c_mid
 
 
 @ti.func
@@ -174,45 +174,41 @@ def window_maxima(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_
         o = WF["cert_block0"] + blk * N_CERT_BLOCK
         for q in range(5):
             off, n, n_ch, ch, a0, a1 = tin[PI["r_rmq"]], nr - 1, N_RAIL_CHANNELS, R_F2_MAX, i0, i1
+            slot = CB["f2_max"]
             if q == 1:
-                ch = R_F1_ABS
+                ch, slot = R_F1_ABS, CB["f1_max"]
             elif q == 2:
-                ch, a0, a1 = R_F1_ABS, j0, j1
+                ch, a0, a1, slot = R_F1_ABS, j0, j1, CB["f1_swept_max"]
             elif q == 3:
                 off, n, n_ch, ch, a0, a1 = tin[PI["w_rmq"]], nw, N_WHEEL_CHANNELS, W_D2H, c_lo, c_hi
+                slot = CB["d2h_max"]
             elif q == 4:
                 off, n, n_ch, ch, a0, a1 = tin[PI["w_rmq"]], nw, N_WHEEL_CHANNELS, W_SLOPE_ABS, c_lo - 1, c_hi + 1
-            slot = q
-            if q >= 3:
-                slot = q + 1
+                slot = CB["slope_max"]
             warm[i_case, side, o + slot] = range_max(tf, off, n, n_ch, ch, a0, a1)
-        inside = 0.0
-        if x_lo - motion - sweep > rx0 and x_hi + motion + sweep < rx1:
-            inside = 1.0
-        warm[i_case, side, o + CB["swept_inside"]] = inside
+        if not (x_lo - motion - sweep > rx0 and x_hi + motion + sweep < rx1):
+            warm[i_case, side, o + CB["f2_max"]] = 1.0e30        # no certificate for the block
+        t_blk = warm[i_case, side, o + CB["slope_max"]]
+        warm[i_case, side, o + CB["slope_inv_q"]] = 1.0 / ti.sqrt(1.0 + t_blk * t_blk)
 
 
 @ti.func
-def concave_run(warm: ti.template(), i_case, side, n_blocks, k_from, k_last, k_mid, d_min, d_max, c_mid, alz,
-                asg, ly, cg, D, ry, rz):
+def concave_run(warm: ti.template(), i_case, side, n_blocks, k_from, k_last, k_mid, d_min, d_max, c_mid, c_dev1,
+                asg, cg, ry, rz):
     """window_concavity's bound per block of CONCAVITY_BLOCK centres (the block's own wheel and rail
-    maxima, window_maxima's) and the run of consecutive blocks at or below 0 around the block of
-    centre k_mid: the run's largest bound (1e30 where k_mid's block is above 0 or the run's swept
-    span leaves the rail's samples), its first and last centre, and its rail's largest swept |f'|
-    and wheel's largest |slope| (for the rates)."""
+    maxima, window_maxima's; c_dev1 |f'| bounds how far the main coefficient may deviate from
+    c_mid) and the run of consecutive blocks at or below 0 around the block of centre k_mid: the
+    run's largest bound (1e30 where k_mid's block is above 0), its first and last centre."""
     blk_mid = (k_mid - k_from - 1) // CONCAVITY_BLOCK
     run_lo = 0
     run_hi = n_blocks - 1
     run_max = -1.0e30
-    run_f1 = 0.0
-    run_slope = 0.0
-    run_inside = 1.0
     for blk in range(n_blocks):
         o = WF["cert_block0"] + blk * N_CERT_BLOCK
         f2_max = warm[i_case, side, o + CB["f2_max"]]
         f1_max = warm[i_case, side, o + CB["f1_max"]]
         d2h_max = warm[i_case, side, o + CB["d2h_max"]]
-        c_dev = f1_max * (alz * cg + ly * asg) / D
+        c_dev = f1_max * c_dev1
         main = d2h_max * (c_mid - c_dev)
         if d2h_max > 0.0:
             main = d2h_max * (c_mid + c_dev)
@@ -225,36 +221,27 @@ def concave_run(warm: ti.template(), i_case, side, n_blocks, k_from, k_last, k_m
         if b_blk > 0.0 and blk < blk_mid:
             run_lo = blk + 1               # the run starts after this block
             run_max = -1.0e30
-            run_f1 = 0.0
-            run_slope = 0.0
-            run_inside = 1.0
         elif b_blk > 0.0:
             run_hi = blk - 1               # and ends before this one
             break
         else:
             run_max = ti.max(run_max, b_blk)
-            run_f1 = ti.max(run_f1, warm[i_case, side, o + CB["f1_swept_max"]])
-            run_slope = ti.max(run_slope, warm[i_case, side, o + CB["slope_max"]])
-            run_inside = ti.min(run_inside, warm[i_case, side, o + CB["swept_inside"]])
-    if run_hi < blk_mid or run_inside < 0.5:
+    if run_hi < blk_mid:
         run_max = 1.0e30
     return (run_max, k_from + 1 + run_lo * CONCAVITY_BLOCK,
-            ti.min(k_from + CONCAVITY_BLOCK * (run_hi + 1), k_last - 1), run_f1, run_slope)
+            ti.min(k_from + CONCAVITY_BLOCK * (run_hi + 1), k_last - 1))
 
 
 @ti.func
 def window_concavity(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_case, side, k_from, k_last,
                      k_mid, sigma, lx, ly, lz, cg, sg):
-    """An upper bound on g_{k+1} - 2 g_k + g_{k-1} for k_from < k < k_last (module docstring) and
-    the least rates at which the vertical and the normal line of a window sample enter the rail
-    (h'(lam) >= rate, h as in kernels.contact.normal_penetration_bound): a sample lying g > 0 under
-    the rail penetrates it by at most g / rate along either, its foot within window_maxima's
-    ``sweep`` of its trace point where g / rate <= sweep. The profile maxima are those window_maxima
-    recorded with the warm window in ``warm[i_case, side]``, valid while the window is warm (its
-    trace points within ``motion`` of where they lay); [k_from, k_last] must be that window. The
-    bound is 1e30 where it is not formed (no certificate recorded, the yaw terms' root too small,
-    the trace points not strictly increasing along the window, or those of the run, widened by
-    ``motion`` and ``sweep``, not inside the rail's samples), a rate 0 where none is positive.
+    """An upper bound on g_{k+1} - 2 g_k + g_{k-1} for k_from < k < k_last (module docstring), from
+    the profile maxima window_maxima recorded with the warm window in ``warm[i_case, side]``, valid
+    while the window is warm (its trace points within ``motion`` of where they lay); [k_from,
+    k_last] must be that window. The bound is 1e30 where it is not formed (no certificate
+    recorded, the yaw terms' root too small, the trace points not strictly increasing along the
+    window, or k_mid's block reaching, widened by ``motion`` and ``sweep``, beyond the rail's
+    samples).
 
     The window's centres k are bounded in blocks of CONCAVITY_BLOCK, each with the wheel's and the
     rail's maxima over its own samples (concave_run), so that a wheel arc and a rail arc far apart
@@ -262,30 +249,54 @@ def window_concavity(tf: ti.template(), tin: ti.template(), warm: ti.template(),
     maxima. The bound returned is that of the run of blocks at or below 0 around centre k_mid,
     with the run's first and last sample (its centres' neighbours; the whole window where every
     block is concave): a window reaching the flange root may still be concave around a tread
-    zone. The rates are those of the run's samples.
-
-    Rates: the vertical line (sin g, cos g) enters at cos g - S |sin g|, S the rail's largest
-    |slope| there; the wheel normal u = (u_x, u_z) (kernels.contact.normal_metric) has
-    |u_x| <= cos g (|l_z| / D + E0y + T l_y / sqrt(1 + T^2)) + |sin g| and
-    u_z >= cos g (l_y / D - E0z - T |l_z|) / sqrt(1 + T^2) - |sin g| (|l_z| / D + E0y + T l_y),
-    T the run's largest |wheel slope|, and enters at u_z - S |u_x|."""
+    zone. Also returned, the pose's terms of the penetration lines' rates (block_rate)."""
     wide = ti.Vector([0.0] * 5)
     for q in ti.static(range(5)):
         wide[q] = warm[i_case, side, WF["cert_d2h_abs"] + q]
     n_blocks = ti.cast(warm[i_case, side, WF["cert_blocks"]], ti.i32)
     bound = 1.0e30
-    rate_v = 0.0
-    rate_n = 0.0
     c_first = k_from + 1
     c_last = k_last - 1
-    formed, D, alz, asg, ry, rz, e0y, e0z, d_min, d_max, c_mid = pose_terms(tf, wide, sigma, lx, ly, lz, cg, sg)
+    formed, inv_D, alz, asg, ry, rz, e0y, e0z, d_min, d_max, c_mid = pose_terms(tf, wide, sigma, lx, ly, lz, cg, sg)
+    terms = ti.Vector([alz * inv_D + e0y, ly * inv_D - e0z, cg, asg, ly, alz])
     if formed and n_blocks > 0 and d_min > 0.0 and c_mid > 0.0:
-        bound, c_first, c_last, s_max, t_max = concave_run(warm, i_case, side, n_blocks, k_from, k_last, k_mid,
-                                                           d_min, d_max, c_mid, alz, asg, ly, cg, D, ry, rz)
-        q_max = ti.sqrt(1.0 + t_max * t_max)
-        ny_max = alz / D + e0y + t_max * ly
-        ux_max = cg * (alz / D + e0y + t_max * ly / q_max) + asg
-        uz_min = cg * (ly / D - e0z - t_max * alz) / q_max - asg * ny_max
-        rate_v = ti.max(cg - s_max * asg, 0.0)
-        rate_n = ti.max(uz_min - s_max * ux_max, 0.0)
-    return bound, rate_v, rate_n, c_first - 1, c_last + 1
+        bound, c_first, c_last = concave_run(warm, i_case, side, n_blocks, k_from, k_last, k_mid, d_min, d_max,
+                                             c_mid, (alz * cg + ly * asg) * inv_D, asg, cg, ry, rz)
+    return bound, c_first - 1, c_last + 1, terms
+
+
+@ti.func
+def line_rates(terms, s_max, t_max, inv_q):
+    """The least rates at which the vertical and the normal line of a sample enter the rail
+    (h'(lam) >= rate, h as in kernels.contact.normal_penetration_bound), for samples of |wheel
+    slope| <= t_max (inv_q = 1 / sqrt(1 + t_max^2)) whose lines' feet lie where the rail's |slope|
+    <= s_max, from the pose terms window_concavity returns: a sample lying g > 0 under the rail
+    penetrates it by at most g / rate along either.
+
+    The vertical line (sin g, cos g) enters at cos g - S |sin g|, S the rail's largest |slope|
+    there; the wheel normal u = (u_x, u_z) (kernels.contact.normal_metric) has
+    |u_x| <= cos g (|l_z| / D + E0y + T l_y / sqrt(1 + T^2)) + |sin g| and
+    u_z >= cos g (l_y / D - E0z - T |l_z|) / sqrt(1 + T^2) - |sin g| (|l_z| / D + E0y + T l_y),
+    T the largest |wheel slope|, and enters at u_z - S |u_x|."""
+    a_y, a_z, cg, asg, ly, alz = terms[0], terms[1], terms[2], terms[3], terms[4], terms[5]
+    ny_max = a_y + t_max * ly
+    ux_max = cg * (a_y + t_max * ly * inv_q) + asg
+    uz_min = cg * (a_z - t_max * alz) * inv_q - asg * ny_max
+    return ti.max(cg - s_max * asg, 0.0), ti.max(uz_min - s_max * ux_max, 0.0)
+
+
+@ti.func
+def block_rate(warm: ti.template(), i_case, side, k_from, k_last, k, model, terms):
+    """The least rate at which the model's penetration line (vertical for Models 1-2, normal
+    otherwise) of window sample k enters the rail (line_rates), from the maxima of k's certificate
+    block (window_maxima: its samples' |slope|, and the rail's |slope| where their lines' feet may
+    lie within the sweep)."""
+    n_blocks = ti.cast(warm[i_case, side, WF["cert_blocks"]], ti.i32)
+    blk = ti.min(ti.max((k - k_from - 1) // CONCAVITY_BLOCK, 0), n_blocks - 1)
+    o = WF["cert_block0"] + blk * N_CERT_BLOCK
+    rate_v, rate_n = line_rates(terms, warm[i_case, side, o + CB["f1_swept_max"]],
+                                warm[i_case, side, o + CB["slope_max"]], warm[i_case, side, o + CB["slope_inv_q"]])
+    rate = rate_v
+    if model >= 3:
+        rate = rate_n
+    return rate

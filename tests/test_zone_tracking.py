@@ -18,7 +18,7 @@ from kernels import window_bounds as wb
 from kernels.contact import (TRACK_SWEEP, WARM_WINDOW, clearance_lower_bound, pose_change_bound, scan_constants,
                              scan_sample, segment_search, warm_record, zone_track)
 from kernels.contact_tables import C, MAX_CONTACTS, N_CONTACT_FIELDS, N_WARM, PF, PI, build_tables
-from kernels.window_concavity import window_concavity, window_maxima
+from kernels.window_concavity import block_rate, window_concavity, window_maxima
 
 #: pose columns of the probe kernel: wheelset lateral, vertical, roll, yaw; rail lateral, vertical,
 #: roll; wheel side (0 left, 1 right); contact model; the tracked search's start (offset from the
@@ -27,7 +27,7 @@ from kernels.window_concavity import window_concavity, window_maxima
 POSE = ("y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma")
 POSE_COLUMNS = POSE + ("side", "model", "k0_offset") + tuple("m_" + q for q in POSE)
 P = {name: i for i, name in enumerate(POSE_COLUMNS)}
-#: probe results: bound, rates (vertical, normal), window first and last sample, tracked found,
+#: probe results: bound, the least rates of the concave run's samples (vertical, normal), window first and last sample, tracked found,
 #: tracked sample, samples it evaluated, zones the scan found, the scan's sample, its samples, the
 #: concave run's first and last sample, the motion bound (kernels.contact.pose_change_bound; the
 #: window is warm below WARM_WINDOW)
@@ -60,7 +60,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
     then at the moved pose every wheel sample's local-vertical gap, the motion bound, and where the
     window is still warm the certificate, the tracked search from the deepest gap's sample (offset)
     and the segment search of the window."""
-    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_z, o_dz, ry0, rz0, it_v, it_n = scan_constants(tf, tin)
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, o_dz, ry0, rz0, it_v, it_n = scan_constants(tf, tin)
     for i in range(poses.shape[0]):
         side = ti.cast(poses[i, P["side"]], ti.i32)
         sigma = 1.0 - 2.0 * side
@@ -75,7 +75,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 for k in range(tin[PI["n_wheel"]]):
                     _t, _ry, _rz, px, pz, f0, _in = scan_sample(tf, k, sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5],
                                                                 cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                                rdx, o_z, o_dz)
+                                                                rdx, o_rc, o_dz)
                     if f0 - pz > -WARM_WINDOW or clearance_lower_bound(tf, tin, pz - f0, px, px, nr, rx0, rdx,
                                                                        o_dz) < WARM_WINDOW:
                         k_from = ti.min(k_from, k)
@@ -84,7 +84,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 k_ref = (k_from + k_last) // 2
                 _t, _ry, _rz, px_ref, _pz, _f0, _in = scan_sample(tf, k_ref, sigma, q[0], q[1], lx, ly, lz, D, q[4],
                                                                   q[5], cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
-                                                                  nr, rx0, rdx, o_z, o_dz)
+                                                                  nr, rx0, rdx, o_rc, o_dz)
                 window_maxima(tf, tin, warm, i, side, k_from, k_last, k_ref, px_ref, WARM_WINDOW, TRACK_SWEEP, sigma,
                               lx, ly, lz, cg, sg)
                 res[i, R["k_from"]] = k_from
@@ -93,7 +93,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 for k in range(tin[PI["n_wheel"]]):
                     _t, _ry, _rz, px, pz, f0, _in = scan_sample(tf, k, sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5],
                                                                 cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                                rdx, o_z, o_dz)
+                                                                rdx, o_rc, o_dz)
                     gap[i, k] = f0 - pz
                     if f0 - pz > gap[i, k_deep]:
                         k_deep = k
@@ -101,16 +101,21 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 res[i, R["motion"]] = dp
                 if k_last >= k_from + 4 and dp < WARM_WINDOW:
                     k0 = ti.min(ti.max(k_deep + ti.cast(poses[i, P["k0_offset"]], ti.i32), k_from + 1), k_last - 1)
-                    bound, rate_v, rate_n, run_from, run_last = window_concavity(tf, tin, warm, i, side, k_from,
-                                                                                 k_last, k0, sigma, lx, ly, lz, cg, sg)
+                    bound, run_from, run_last, terms = window_concavity(tf, tin, warm, i, side, k_from, k_last, k0,
+                                                                        sigma, lx, ly, lz, cg, sg)
                     res[i, R["bound"]] = bound
+                    rate_v = 1.0e30
+                    rate_n = 1.0e30
+                    for k in range(run_from, run_last + 1):
+                        rate_v = ti.min(rate_v, block_rate(warm, i, side, k_from, k_last, k, 1, terms))
+                        rate_n = ti.min(rate_n, block_rate(warm, i, side, k_from, k_last, k, 3, terms))
                     res[i, R["rate_v"]] = rate_v
                     res[i, R["rate_n"]] = rate_n
                     res[i, R["run_from"]] = run_from
                     res[i, R["run_last"]] = run_last
                     found, k_t, n_t, _sf, _sl = zone_track(tf, tin, warm, i, side, k0, k_from, k_last + 1, model,
                                                            sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5], cg, sg, wx0,
-                                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_z, o_dz,
+                                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz,
                                                            it_v, it_n)
                     res[i, R["found"]] = found
                     res[i, R["k_tracked"]] = k_t
