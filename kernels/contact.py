@@ -5,8 +5,7 @@ is described once in :mod:`kernels.contact_numpy`, the independent NumPy twin us
 this module follows it step by step (patch-averaged Hertz curvatures included: ``patch_curvature``),
 as a serial scan over the wheel samples inside whatever parallel loop the caller runs (one case per
 iteration). The scan prunes work that provably cannot change its result (``scan_block_bound``,
-``normal_penetration_bound``; ranking Newton solves with fewer iterations, the chosen samples
-solved again in full): the same bits as the plain scan, ``build_tables(fast_scan=False)``. In the
+``normal_penetration_bound``): the same bits as the plain scan, ``build_tables(fast_scan=False)``. In the
 batch kernel it also starts warm (``warm_window``): only the samples near the last full scan's
 contacts are scanned while a bound on the motion since (``pose_change_bound``) proves that none
 outside can touch; the same bits again. With coarse zones (the fast search) a zone's inside is
@@ -79,6 +78,9 @@ MEASURE_SLACK = 1.0e-7
 #: penetration lines (a sample under the rail by g reaches its foot within g / rate, checked)
 TRACK_MAX_SAMPLES = 24
 TRACK_SWEEP = 1.0e-3
+#: columns of the penetration table of a contact's sample and its neighbours (sample_penetrations,
+#: read by refine_contact): vertical and normal penetration, the rail local x of each line's foot
+PEN_V, PEN_N, PEN_XV, PEN_XN = range(4)
 
 
 # ------------------------------------------------------------------------------ profile lookups
@@ -176,18 +178,6 @@ def to_rail_frame(tf: ti.template(), Y, Z, sigma, rdY, rdZ, cg, sg):
     Yt = sigma * (Y - rdY) - tf[PF["rail_y0"]]
     Zt = Z - rdZ - tf[PF["rail_z0"]]
     return Yt * cg + Zt * sg, -Yt * sg + Zt * cg
-
-
-@ti.func
-def penetrations(tf: ti.template(), tin: ti.template(), Y, Z, nY, nZ, sigma, rdY, rdZ, cg, sg):
-    """Vertical and normal penetration of a trace point, the rail local x of each, validity."""
-    px, pz = to_rail_frame(tf, Y, Z, sigma, rdY, rdZ, cg, sg)
-    f0, _fp, _ins = rail_profile(tf, tin, px)
-    lam_v, xv, in_v = line_to_rail(tf, tin, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
-    ux = -sigma * nY * cg - nZ * sg
-    uz = sigma * nY * sg - nZ * cg
-    lam_n, xn, _in_n = line_to_rail(tf, tin, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
-    return lam_v, lam_n, xv, xn, in_v
 
 
 @ti.func
@@ -418,47 +408,33 @@ def normal_penetration_bound(tf: ti.template(), tin: ti.template(), gap, px, ux,
 
 
 @ti.func
-def refine_contact(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg):
+def refine_contact(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, pen):
     """Refine the contact at wheel sample k (kernels.contact_numpy, step 5): penetrations of
-    samples k, k-1, k+1 give a parabola whose vertex, at offset s in [-0.5, 0.5] samples, is the
+    samples k, k-1, k+1 (rows 1, 0, 2 of ``pen``: sample_penetrations' of k - 1, k, k + 1, clamped
+    to the profile) give a parabola whose vertex, at offset s in [-0.5, 0.5] samples, is the
     contact; the geometry there is interpolated linearly between k and the neighbour j on the
     side of the vertex.
 
     Returns j, |s|, the vertical and normal penetrations at the vertex (dz, dn) and the
     interpolated geometry (x, r, t, X, Y, Z, nY, nZ, x_rail vertical, x_rail normal)."""
     nw = tin[PI["n_wheel"]]
-    lv0 = 0.0
-    ln0 = 0.0
-    lvm = 0.0
-    lnm = 0.0
-    lvp = 0.0
-    lnp = 0.0
     s = 0.0
     g_k = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     g_m = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     g_p = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     for q in range(3):
-        kk = k
-        if q == 1:
-            kk = ti.max(k - 1, 0)
-        elif q == 2:
-            kk = ti.min(k + 1, nw - 1)
+        kk = ti.min(ti.max(k - 1 + q, 0), nw - 1)
         x, d, r, t = wheel_sample(tf, tin, kk, sigma)
         X, Y, Z, nY, nZ = trace_point(tf, d, r, t, Yw, Zw, lx, ly, lz)
-        lam_v, lam_n, xv, xn, _in = penetrations(tf, tin, Y, Z, nY, nZ, sigma, rdY, rdZ, cg, sg)
-        geo = ti.Vector([x, r, t, X, Y, Z, nY, nZ, xv, xn])
-        if q == 0:
-            lv0 = lam_v
-            ln0 = lam_n
+        geo = ti.Vector([x, r, t, X, Y, Z, nY, nZ, pen[q, PEN_XV], pen[q, PEN_XN]])
+        if q == 1:
             g_k = geo
-        elif q == 1:
-            lvm = lam_v
-            lnm = lam_n
+        elif q == 0:
             g_m = geo
         else:
-            lvp = lam_v
-            lnp = lam_n
             g_p = geo
+    lvm, lv0, lvp = pen[0, PEN_V], pen[1, PEN_V], pen[2, PEN_V]
+    lnm, ln0, lnp = pen[0, PEN_N], pen[1, PEN_N], pen[2, PEN_N]
     if k > 0 and k < nw - 1:
         if model <= 2:
             s = parabola_offset(lvm, lv0, lvp)
@@ -849,15 +825,16 @@ def nearest_sample(x, x0, dx, n):
 
 
 @ti.func
-def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, slot, k,
+def write_contact(tf: ti.template(), tin: ti.template(), out: ti.template(), i_case, side, slot, k, pen,
                   model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg,
                   vY, vZ, vphi, vpsi, V, rvY, rvZ, quasi_static_creep):
-    """Refine the contact at wheel sample k and write all its quantities (see module docstring):
-    refine -> contact frame -> normal contact -> creep -> store. ``quasi_static_creep`` 0 (the
-    batch kernel, whose tangential law kernels.tangential replaces them from the creepages) leaves
-    the creep forces zero."""
+    """Refine the contact at wheel sample k (``pen``: the penetrations of k - 1, k, k + 1,
+    refine_contact) and write all its quantities (see module docstring): refine -> contact frame
+    -> normal contact -> creep -> store. ``quasi_static_creep`` 0 (the batch kernel, whose
+    tangential law kernels.tangential replaces them from the creepages) leaves the creep forces
+    zero."""
     # --- refine: the contact point between samples k and j, its geometry gc
-    j, w, dz, dn, gc = refine_contact(tf, tin, k, model, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg)
+    j, w, dz, dn, gc = refine_contact(tf, tin, k, model, sigma, Yw, Zw, lx, ly, lz, pen)
     xc = gc[0]
     rc = gc[1]
     tc = gc[2]
@@ -1110,12 +1087,11 @@ BLOCK_OPEN, BLOCK_CLEAR, BLOCK_INSIDE = 0, 1, 2
 @ti.func
 def scan_constants(tf: ti.template(), tin: ti.template()):
     """The table values of the scan's hot loop, loaded once: wheel x0, dx, b0, r0, wheel height and
-    slope offsets, rail sample count, x0, dx, Hermite coefficient and slope offsets, rail placement (y0, z0),
-    and the scan's Newton iterations (it only picks each zone's sample: write_contact solves the
-    chosen sample and its neighbours again with NEWTON_VERTICAL / NEWTON_NORMAL)."""
+    slope offsets, rail sample count, x0, dx, Hermite coefficient and slope offsets, rail placement
+    (y0, z0), and the ranking solves' Newton iterations (vertical, normal)."""
     return (tf[PF["wheel_x0"]], tf[PF["wheel_dx"]], tf[PF["b0"]], tf[PF["r0"]], tin[PI["w_h"]], tin[PI["w_slope"]],
             tin[PI["n_rail"]], tf[PF["rail_x0"]], tf[PF["rail_dx"]], tin[PI["r_coef"]], tin[PI["r_dz"]],
-            tf[PF["rail_y0"]], tf[PF["rail_z0"]], tin[PI["scan_newton_vertical"]], tin[PI["scan_newton_normal"]])
+            tf[PF["rail_y0"]], tf[PF["rail_z0"]], NEWTON_VERTICAL, NEWTON_NORMAL)
 
 
 @ti.func
@@ -1154,7 +1130,7 @@ def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coa
 def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v, it_n):
     """The scan's ranking measure of wheel sample k (vertical penetration for Models 1-2, normal
-    for 3-4, with the scan's Newton iterations), or -1e30 where the sample does not penetrate,
+    for 3-4, Newton iterations it_v, it_n), or -1e30 where the sample does not penetrate,
     its local-vertical gap f0 - pz (positive: under the rail surface) and its trace point's rail
     local x."""
     t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
@@ -1167,6 +1143,40 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
             metric = normal_metric(tf, tin, t, rho_y, rho_z, ly, lz, sigma, cg, sg, px, pz, f0, lam_v, False, 0,
                                    0.0, nr, rx0, rdx, o_rc, o_dz, it_n)
     return metric, f0 - pz, px
+
+
+@ti.func
+def sample_penetrations(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h,
+                        o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz):
+    """Wheel sample k's vertical and normal penetrations solved in full (NEWTON_VERTICAL,
+    NEWTON_NORMAL iterations, as refine_contact takes them), the rail local x of each line's foot,
+    its local-vertical gap and whether the vertical foot lies over the rail's samples; a row of
+    the penetration table refine_contact reads (PEN_V, PEN_N, PEN_XV, PEN_XN)."""
+    t, rho_y, rho_z, px, pz, f0, _in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
+                                                    b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+    lam_v, xv, in_v = newton_to_rail(tf, nr, rx0, rdx, o_rc, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
+    inv_q = 1.0 / ti.sqrt(1.0 + t * t)
+    nY = (rho_y - t * ly) * inv_q
+    nZ = (rho_z - t * lz) * inv_q
+    ux = -sigma * nY * cg - nZ * sg
+    uz = sigma * nY * sg - nZ * cg
+    lam_n, xn, _in_n = newton_to_rail(tf, nr, rx0, rdx, o_rc, px, pz, ux, uz, lam_v * (-nZ), NEWTON_NORMAL)
+    return ti.Vector([lam_v, lam_n, xv, xn]), f0 - pz, in_v
+
+
+@ti.func
+def penetration_table(tf: ti.template(), tin: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg):
+    """refine_contact's table: sample_penetrations of wheel samples k - 1, k, k + 1 (clamped to
+    the profile), a row each."""
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, o_dz, ry0, rz0, _it_v, _it_n = scan_constants(tf, tin)
+    pen = ti.Matrix([[0.0] * 4 for _ in range(3)])
+    for q in range(3):
+        kq = ti.min(ti.max(k - 1 + q, 0), tin[PI["n_wheel"]] - 1)
+        row, _g, _in = sample_penetrations(tf, kq, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg, wx0,
+                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+        for c in ti.static(range(4)):
+            pen[q, c] = row[c]
+    return pen
 
 
 @ti.func
@@ -1297,18 +1307,19 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
 
     kernels.window_concavity bounds the second differences of the samples' local-vertical gap g
     over the window's concave run [s_from, s_last] around k0 (the whole window, or the part of it a
-    flange root leaves), from the profile maxima recorded with the window in ``warm[i_case, side]``
-    (wheel_contacts; [k_from, k_to) must be that record's window); at or below 0 the gaps are concave there, so its penetrating samples are
-    one run and, right of the ranked run [a, b], g_{b+j} <= g_b + j (g_b - g_{b-1}) (left alike).
-    Samples are ranked (sample_measure) from k0 outwards, the side still open first, until on
-    both sides the gap falls and its next value g_n bounds every sample beyond below the best:
-    g_n <= 0 (none of them penetrates) or g_n / rate + MEASURE_SLACK < best, rate the least rate
-    at which the model's penetration line enters the rail (a sample g under the rail penetrates by
-    at most g / rate). Ties go to the lower sample, as in the scan, so the choice is the scan's.
+    flange root leaves), from the profile maxima recorded with the window in ``warm[i_case,
+    side]`` (wheel_contacts; [k_from, k_to) must be that record's window); at or below 0 the gaps
+    are concave there, so its penetrating samples are one run, and right of the ranked run [a, b]
+    they fall at least as g_{b+j} <= g_b + j (g_b - g_{b-1}) + bound j (j + 1) / 2 (left alike).
+    k0 and its neighbours are ranked first (solved in full: ``pen``, their penetration table for
+    refine_contact), then samples outwards (sample_measure, the scan's measure), the side still
+    open first, until on both sides the gap falls and fall_bounds shows every sample beyond below
+    the best. Ties go to the lower sample, as in the scan, so the choice is the scan's.
     Returns 1 and the sample, or 0 where no such proof was found within TRACK_MAX_SAMPLES (the
-    caller scans the window), the samples ranked and the concave run [s_from, s_last]: where it is not the whole
-    window, the caller must show that no sample of the rest penetrates (wheel_contacts scans it).
-    """
+    caller scans the window), the samples ranked, the concave run [s_from, s_last] (where it is
+    not the whole window, the caller must show that no sample of the rest penetrates:
+    wheel_contacts scans it) and ``pen`` (rows k0 - 1, k0, k0 + 1; the sample returned is >= 0
+    only where it was filled)."""
     k_last = k_to - 1
     n_eval = 0
     a = k0 - 1                     # the ranked run [a, b]
@@ -1316,18 +1327,26 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
     g_a, g_a1, g_b, g_b1 = 0.0, 0.0, 0.0, 0.0     # the gaps at a, a + 1, b - 1 and b
     best = -1.0e30
     best_k = -1
+    pen = ti.Matrix([[0.0] * 4 for _ in range(3)])
     # the certificate, from the profile maxima recorded with the window
     bound, s_from, s_last, terms = window_concavity(tf, tin, warm, i_case, side, k_from, k_last, k0, sigma, lx, ly,
                                                     lz, cg, sg)
     state = 2                      # 0: ranking, 1: proved, 2: no proof
     if bound <= 0.0:
         state = 0
-        # k0 and its neighbours, independent of each other (lying in the run: k0's block is in it)
+        # k0 and its neighbours (lying in the run: k0's block is in it), solved in full: where k0
+        # stays the choice, they are the penetrations its refinement needs (pen)
         g3 = ti.Vector([0.0, 0.0, 0.0])
-        for q in ti.static(range(3)):
-            m, g3[q], _px = sample_measure(tf, tin, k0 - 1 + q, model, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
-                                           sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz, it_v,
-                                           it_n)
+        for q in range(3):
+            row, g3[q], in_v = sample_penetrations(tf, k0 - 1 + q, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
+                                                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+            for c in ti.static(range(4)):
+                pen[q, c] = row[c]
+            m = -1.0e30
+            if in_v == 1 and row[PEN_V] > 0.0:
+                m = row[PEN_V]
+                if model >= 3:
+                    m = row[PEN_N]
             if m > best:
                 best = m
                 best_k = k0 - 1 + q
@@ -1369,7 +1388,7 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
     found = 0
     if state == 1:
         found = 1
-    return found, best_k, n_eval, s_from, s_last
+    return found, best_k, n_eval, s_from, s_last, pen
 
 
 @ti.func
@@ -1537,6 +1556,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     # scanned (part 2, the search without tracking)
     part = 2
     k_best = -1
+    pen = ti.Matrix([[0.0] * 4 for _ in range(3)])    # the tracked choice's penetration table
     s_from = k_from
     s_last = k_to - 1
     k_prev = ti.cast(warm[i_case, side, WF["k_chosen"]], ti.i32)
@@ -1545,10 +1565,10 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     whole = (k_from == ti.cast(warm[i_case, side, WF["k_first"]], ti.i32)
              and k_to == ti.cast(warm[i_case, side, WF["k_last"]], ti.i32) + 1)
     if is_warm == 1 and tracked and whole and k_prev > k_from and k_prev < k_to - 1:
-        found, k_best, n_t, s_from, s_last = zone_track(tf, tin, warm, i_case, side, k_prev, k_from, k_to, model,
-                                                        sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg,
-                                                        wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz,
-                                                        it_v, _it_n)
+        found, k_best, n_t, s_from, s_last, pen = zone_track(tf, tin, warm, i_case, side, k_prev, k_from, k_to,
+                                                             model, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ,
+                                                             cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
+                                                             rdx, o_rc, o_dz, it_v, _it_n)
         n_scanned += n_t
         if found == 1:
             part = 0
@@ -1604,10 +1624,14 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
     warm[i_case, side, WF["k_chosen"]] = -1.0
     if n_found == 1:
         warm[i_case, side, WF["k_chosen"]] = out[i_case, side, 0, C["x_wheel"]]
-    # pass 2: refine and evaluate each contact
+    # pass 2: refine and evaluate each contact, from the penetrations of its sample and neighbours:
+    # the tracked search's own where the contact lies at the last choice k_prev (zone_track solved
+    # k_prev and its neighbours in full: k_best >= 0), solved here otherwise
     for slot in range(n_found):
         k = ti.cast(out[i_case, side, slot, C["x_wheel"]], ti.i32)
-        write_contact(tf, tin, out, i_case, side, slot, k, model, sigma, Yw, Zw,
+        if not (k_best >= 0 and k == k_prev):
+            pen = penetration_table(tf, tin, k, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg)
+        write_contact(tf, tin, out, i_case, side, slot, k, pen, model, sigma, Yw, Zw,
                       lx, ly, lz, rdY, rdZ, cg, sg, vY, vZ, vphi, vpsi, V, rvY, rvZ, quasi_static_creep)
     return n_found, lam_max, is_warm, n_scanned
 

@@ -111,8 +111,7 @@ INT_SLOTS = (
     "w_h", "w_slope", "w_kappa", "r_z", "r_dz", "r_kappa",
     "h_g", "h_m", "h_n", "h_s", "k_c",
     "w_seg", "w_flange", "r_seg", "w_tv_cum", "r_tv_cum",
-    "w_curv_tv_cum", "w_kmom", "r_kmom", "scan_newton_vertical", "scan_newton_normal", "w_rmq", "r_rmq",
-    "r_coef",
+    "w_curv_tv_cum", "w_kmom", "r_kmom", "w_rmq", "r_rmq", "r_coef",
 )
 PF = {name: i for i, name in enumerate(FLOAT_SLOTS)}
 PI = {name: i for i, name in enumerate(INT_SLOTS)}
@@ -129,10 +128,11 @@ CREEP_SPEED_MIN_MPS = 0.1
 #: wheel samples per block of the contact scan's block skipping (kernels.contact.scan_block_bound)
 SCAN_BLOCK = 4
 #: Newton iterations of the vertical and normal penetration solves (kernels.contact_numpy, steps
-#: 2 and 4), and the fewer of the fast scan's ranking solves
+#: 2 and 4), the ranking solves of every search included (until 2026-12-22 the fast scan ranked
+#: with 1 and 2: the same choices but where two samples' measures lay within the fewer iterations'
+#: residual of each other, which the sine test of tests/test_simulator.py then met)
 NEWTON_VERTICAL = 2
 NEWTON_NORMAL = 3
-SCAN_NEWTON_FAST = (1, 2)
 
 
 @dataclass(frozen=True)
@@ -321,12 +321,6 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     ints_header[PI["n_rail"]] = rail.x_mm.size
     ints_header[PI["n_hertz"]] = ht.g.size
     ints_header[PI["n_kalker"]] = kt.C.shape[0]
-    # the scan's Newton iterations (kernels.contact.wheel_contacts): fewer with fast_scan, where
-    # they only rank the samples (vertical 1 from the local-vertical gap, normal 2 from the
-    # vertical penetration; the chosen samples are solved again in full). Same
-    # contacts, to the bit, as the scan with the full iterations (tests/test_contact_search.py)
-    ints_header[PI["scan_newton_vertical"]] = SCAN_NEWTON_FAST[0] if fast_scan else NEWTON_VERTICAL
-    ints_header[PI["scan_newton_normal"]] = SCAN_NEWTON_FAST[1] if fast_scan else NEWTON_NORMAL
     parts = [fl]
     offset = fl.size
     for name, arr in float_blocks.items():

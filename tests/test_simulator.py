@@ -54,8 +54,7 @@ def _seismic(n, seed0=3):
 
 
 def test_pruned_and_warm_contact_searches_give_the_same_run():
-    """The scan's pruning (block skipping, skipped normal solves, fewer ranking Newton iterations;
-    kernels.contact.segment_search) and the warm start (kernels.contact.warm_window: only the
+    """The scan's pruning (block skipping, skipped normal solves; kernels.contact.segment_search) and the warm start (kernels.contact.warm_window: only the
     window near the last full scan's contacts, while the trace points have provably moved less
     than its margin) leave a seismic run of every model unchanged to the last bit: the maxima
     equal those of the sample-by-sample, fully converged scan; so does the fast search's coarse
@@ -204,9 +203,13 @@ def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     over a millimetre) the warm start's fall-backs (a window with no contact, motion beyond its
     margin) keep every model's run equal to the last bit to that of the scan without it, and so
     do the fast search's coarse zones (ranked at block ends, kernels.contact.zone_deepest) and the
-    tracked search's concave windows (kernels.contact.zone_track, the default search). The
-    scan itself equals the sample-by-sample one except for the lift of a wheel off its rail,
-    the gap left by its one ranking Newton iteration against two (within 1e-12 mm)."""
+    tracked search's concave windows (kernels.contact.zone_track, the default search), and the
+    scan's pruning against the sample-by-sample scan, but for the lift of a wheel off its rail
+    (within 1e-12 mm, below). (Until 2026-12-22 the scan ranked with
+    fewer Newton iterations than the plain scan; on this run, after a round-off change of the
+    rail's Hermite evaluation, that flipped one choice between two samples whose measures lay
+    within the fewer iterations' residual of each other: every search now ranks with the full
+    iterations.)"""
     t = np.arange(0, 1.0, 0.005)
     path = tmp_path / "sine3g.txt"
     path.write_text("# units: g\n" + "\n".join(f"{a:.4f} {3.0 * np.sin(2 * np.pi * 1.5 * a):.6f}" for a in t))
@@ -228,6 +231,8 @@ def test_warm_contact_search_is_exact_through_flange_contact_and_lift(tmp_path):
     samples = {name: np.mean(list(run.samples_per_search.values())) for name, run in
                (("fast", fast_run), ("tracked", tracked))}
     assert samples["tracked"] < 0.9 * samples["fast"], samples
+    # the lift of a wheel off its rail: the pruned scan takes it from every sample's gap
+    # (kernels.contact.largest_vertical_penetration), the plain one from its scan, equal to round-off
     lift = [c for c in cols if "lift" in c]
     exact = [c for c in cols if c not in lift]
     np.testing.assert_array_equal(scan[exact].to_numpy(), plain[exact].to_numpy())

@@ -27,10 +27,10 @@ from kernels.window_concavity import block_rate, window_concavity, window_maxima
 POSE = ("y", "z", "roll", "yaw", "rail_dy", "rail_dz", "rail_dgamma")
 POSE_COLUMNS = POSE + ("side", "model", "k0_offset") + tuple("m_" + q for q in POSE)
 P = {name: i for i, name in enumerate(POSE_COLUMNS)}
-#: probe results: bound, the least rates of the concave run's samples (vertical, normal), window first and last sample, tracked found,
-#: tracked sample, samples it evaluated, zones the scan found, the scan's sample, its samples, the
-#: concave run's first and last sample, the motion bound (kernels.contact.pose_change_bound; the
-#: window is warm below WARM_WINDOW)
+#: probe results: bound, the least rates of the concave run's samples (vertical, normal), window
+#: first and last sample, tracked found, tracked sample, samples it evaluated, zones the scan found,
+#: the scan's sample, its samples, the concave run's first and last sample, the motion bound
+#: (kernels.contact.pose_change_bound; the window is warm below WARM_WINDOW)
 RESULTS = ("bound", "rate_v", "rate_n", "k_from", "k_last", "found", "k_tracked", "n_tracked", "n_zones",
            "k_scan", "n_scan", "run_from", "run_last", "motion")
 R = {name: i for i, name in enumerate(RESULTS)}
@@ -113,10 +113,10 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                     res[i, R["rate_n"]] = rate_n
                     res[i, R["run_from"]] = run_from
                     res[i, R["run_last"]] = run_last
-                    found, k_t, n_t, _sf, _sl = zone_track(tf, tin, warm, i, side, k0, k_from, k_last + 1, model,
-                                                           sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5], cg, sg, wx0,
-                                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz,
-                                                           it_v, it_n)
+                    found, k_t, n_t, _sf, _sl, _pen = zone_track(tf, tin, warm, i, side, k0, k_from, k_last + 1,
+                                                                 model, sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5],
+                                                                 cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
+                                                                 rdx, o_rc, o_dz, it_v, it_n)
                     res[i, R["found"]] = found
                     res[i, R["k_tracked"]] = k_t
                     res[i, R["n_tracked"]] = n_t
@@ -232,8 +232,9 @@ def test_concavity_bound_is_never_below_the_gaps_second_differences(pair, taichi
 @pytest.mark.parametrize("pair", [("lma", "chn60"), ("lmb", "chn60"), ("s1002", "uic60")])
 def test_tracked_search_chooses_the_scans_sample(pair, taichi_ready):
     """Wherever the tracked search proves its choice (1500 random poses per pair, moved from the
-    full scan's pose as above, starting up to four samples off the deepest gap) and no sample of the window outside its concave run
-    penetrates (wheel_contacts scans those parts, and the whole window where one does), the
+    full scan's pose as above, starting up to four samples off the deepest gap) and no sample of
+    the window outside its concave run penetrates (wheel_contacts scans those parts, and the whole
+    window where one does), the
     window's sample-by-sample segment search finds one zone and the same sample; and it proves it
     on most LMA/CHN60 poses with a third of the scan's samples or fewer (about 5 against 26
     here)."""
