@@ -1262,8 +1262,8 @@ def zone_deepest(tf: ti.template(), tin: ti.template(), k0, m0, z_lo, z_hi, cand
 
 
 @ti.func
-def fall_bounds(warm: ti.template(), i_case, side, k_from, k_last, model, terms, k_end, k_stop, step, g_end, fall,
-                bound, best):
+def fall_bounds(warm: ti.template(), i_case, side, k_from, model, terms, k_end, k_stop, step, g_end, fall, bound,
+                best):
     """Whether no sample beyond k_end (step +1: up to k_stop, -1: down to it) of a concave run can
     rank above ``best`` (zone_track): with the gap's last fall g_end - g_prev = ``fall`` <= 0 and
     every second difference <= ``bound`` <= 0, the sample j steps beyond has
@@ -1280,7 +1280,7 @@ def fall_bounds(warm: ti.template(), i_case, side, k_from, k_last, model, terms,
         if G <= 0.0:
             searching = False
         else:
-            rate = block_rate(warm, i_case, side, k_from, k_last, k, model, terms)
+            rate = block_rate(warm, i_case, side, k_from, k, model, terms)
             if not (rate > 0.0 and G / rate + MEASURE_SLACK < best and G / rate <= TRACK_SWEEP):
                 proved = False
                 searching = False
@@ -1355,11 +1355,11 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
     while state == 0:
         open_r = b < s_last
         if open_r and g_b <= g_b1:
-            open_r = not fall_bounds(warm, i_case, side, k_from, k_last, model, terms, b, s_last, 1, g_b,
+            open_r = not fall_bounds(warm, i_case, side, k_from, model, terms, b, s_last, 1, g_b,
                                      g_b - g_b1, bound, best)
         open_l = a > s_from
         if open_l and g_a <= g_a1:
-            open_l = not fall_bounds(warm, i_case, side, k_from, k_last, model, terms, a, s_from, -1, g_a,
+            open_l = not fall_bounds(warm, i_case, side, k_from, model, terms, a, s_from, -1, g_a,
                                      g_a - g_a1, bound, best)
         if not open_r and not open_l:
             state = 2

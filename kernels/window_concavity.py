@@ -5,7 +5,8 @@ in the rail's local frame, and its local-vertical gap is g_k = f(px_k) - pz_k, f
 cubic Hermite. If every second difference g_{k+1} - 2 g_k + g_{k-1} inside a window is <= 0,
 the samples' gaps are a concave sequence there: its penetrating samples (g > 0) are one run, one
 zone, and beyond the samples ranked the gaps fall at least linearly,
-g_{b+j} <= g_b + j (g_b - g_{b-1}). :func:`window_concavity` bounds those second differences
+g_{b+j} <= g_b + j (g_b - g_{b-1}) (with a bound B <= 0 on the second differences, by
+B j (j + 1) / 2 more). :func:`window_concavity` bounds those second differences
 from above, exactly in the sense of the samples the kernels evaluate (no continuous profile
 enters): with Taylor's theorem for f (C1, piecewise cubic),
 
@@ -286,7 +287,7 @@ def line_rates(terms, s_max, t_max, inv_q):
 
 
 @ti.func
-def block_rate(warm: ti.template(), i_case, side, k_from, k_last, k, model, terms):
+def block_rate(warm: ti.template(), i_case, side, k_from, k, model, terms):
     """The least rate at which the model's penetration line (vertical for Models 1-2, normal
     otherwise) of window sample k enters the rail (line_rates), from the maxima of k's certificate
     block (window_maxima: its samples' |slope|, and the rail's |slope| where their lines' feet may

@@ -107,8 +107,8 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                     rate_v = 1.0e30
                     rate_n = 1.0e30
                     for k in range(run_from, run_last + 1):
-                        rate_v = ti.min(rate_v, block_rate(warm, i, side, k_from, k_last, k, 1, terms))
-                        rate_n = ti.min(rate_n, block_rate(warm, i, side, k_from, k_last, k, 3, terms))
+                        rate_v = ti.min(rate_v, block_rate(warm, i, side, k_from, k, 1, terms))
+                        rate_n = ti.min(rate_n, block_rate(warm, i, side, k_from, k, 3, terms))
                     res[i, R["rate_v"]] = rate_v
                     res[i, R["rate_n"]] = rate_n
                     res[i, R["run_from"]] = run_from
