@@ -87,7 +87,7 @@ PEN_V, PEN_N, PEN_XV, PEN_XN = range(4)
 @ti.func
 def rail_profile_at(tf: ti.template(), n, x0, dx, oc, x):
     """Rail height and slope at local x (m): the cubic Hermite on the samples' heights and slopes,
-    evaluated from its per-cell coefficients (kernels.contact_tables.hermite_coefficients, at tf[oc]),
+    evaluated from its per-cell coefficients (kernels.window_bounds.hermite_coefficients, at tf[oc]),
     linear beyond the sampled span.
 
     Table values (sample count, origin, step, coefficient offset) are passed in, hoisted by the caller."""
@@ -246,7 +246,7 @@ def she_factor(f_lin, mu_n):
 
 @ti.func
 def scan_sample(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s,
-                ry0, rz0, nr, rx0, rdx, o_rc, o_dz):
+                ry0, rz0, nr, rx0, rdx, o_rc):
     """Trace point of wheel sample k in the rail's local frame and the rail height under it
     (table values hoisted by the caller): slope t, rho_y, rho_z, px, pz, rail height f0, inside."""
     xw = wx0 + k * wdx
@@ -268,7 +268,7 @@ def scan_sample(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg
 
 
 @ti.func
-def vertical_penetration(tf: ti.template(), nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, iters):
+def vertical_penetration(tf: ti.template(), nr, rx0, rdx, o_rc, px, pz, f0, in0, cg, sg, iters):
     """Vertical penetration of a scanned sample and whether it lies over the rail. Samples well
     clear of the rail (local-vertical gap f0 - pz below -SKIP_GAP) cannot penetrate: their Newton
     iterations are skipped and the gap estimate serves the wheel-lift measure."""
@@ -957,8 +957,8 @@ def largest_vertical_penetration(tf: ti.template(), k_lo, k_hi, sigma, Yw, Zw, l
     lam_max = -1.0e30
     for k in range(k_lo, k_hi):
         _t, _ry, _rz, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
-        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, iters)
+                                                    wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
+        lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, px, pz, f0, in0, cg, sg, iters)
         if in_v == 1 and lam_v > lam_max:
             lam_max = lam_v
     return lam_max
@@ -1106,8 +1106,7 @@ def block_test(tf: ti.template(), tin: ti.template(), k, px, pz, f0, in0, t, coa
     with ``track_near`` the warm window [near_lo, near_hi] widened by the samples it may hold."""
     kb = k + SCAN_BLOCK
     c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in = scan_sample(tf, kb, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc,
-                                                          o_dz)
+                                                          wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
     excess = scan_block_bound(tf, tin, k, t, px, c_px, ti.abs(lz) + ti.abs(sg) + 0.01, lx * lx, r0, wdx, nr, rx0,
                               rdx, o_dz)
     top = ti.max(f0 - pz, c_f0 - c_pz) + excess
@@ -1134,8 +1133,8 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
     its local-vertical gap f0 - pz (positive: under the rail surface) and its trace point's rail
     local x."""
     t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
-                                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
-    lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, it_v)
+                                                   b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
+    lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, px, pz, f0, in0, cg, sg, it_v)
     metric = -1.0e30
     if in_v == 1 and lam_v > 0.0:
         metric = lam_v
@@ -1147,13 +1146,13 @@ def sample_measure(tf: ti.template(), tin: ti.template(), k, model, sigma, Yw, Z
 
 @ti.func
 def sample_penetrations(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h,
-                        o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz):
+                        o_s, ry0, rz0, nr, rx0, rdx, o_rc):
     """Wheel sample k's vertical and normal penetrations solved in full (NEWTON_VERTICAL,
     NEWTON_NORMAL iterations, as refine_contact takes them), the rail local x of each line's foot,
     its local-vertical gap and whether the vertical foot lies over the rail's samples; a row of
     the penetration table refine_contact reads (PEN_V, PEN_N, PEN_XV, PEN_XN)."""
     t, rho_y, rho_z, px, pz, f0, _in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg, wx0, wdx,
-                                                    b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+                                                    b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
     lam_v, xv, in_v = newton_to_rail(tf, nr, rx0, rdx, o_rc, px, pz, sg, cg, f0 - pz, NEWTON_VERTICAL)
     inv_q = 1.0 / ti.sqrt(1.0 + t * t)
     nY = (rho_y - t * ly) * inv_q
@@ -1168,12 +1167,12 @@ def sample_penetrations(tf: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, D, rdY,
 def penetration_table(tf: ti.template(), tin: ti.template(), k, sigma, Yw, Zw, lx, ly, lz, rdY, rdZ, cg, sg):
     """refine_contact's table: sample_penetrations of wheel samples k - 1, k, k + 1 (clamped to
     the profile), a row each."""
-    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, o_dz, ry0, rz0, _it_v, _it_n = scan_constants(tf, tin)
+    wx0, wdx, b0, r0, o_h, o_s, nr, rx0, rdx, o_rc, _o_dz, ry0, rz0, _it_v, _it_n = scan_constants(tf, tin)
     pen = ti.Matrix([[0.0] * 4 for _ in range(3)])
     for q in range(3):
         kq = ti.min(ti.max(k - 1 + q, 0), tin[PI["n_wheel"]] - 1)
         row, _g, _in = sample_penetrations(tf, kq, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx, rdY, rdZ, cg, sg, wx0,
-                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+                                           wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
         for c in ti.static(range(4)):
             pen[q, c] = row[c]
     return pen
@@ -1339,7 +1338,7 @@ def zone_track(tf: ti.template(), tin: ti.template(), warm: ti.template(), i_cas
         g3 = ti.Vector([0.0, 0.0, 0.0])
         for q in range(3):
             row, g3[q], in_v = sample_penetrations(tf, k0 - 1 + q, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg, sg,
-                                                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc, o_dz)
+                                                   wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0, rdx, o_rc)
             for c in ti.static(range(4)):
                 pen[q, c] = row[c]
             m = -1.0e30
@@ -1447,7 +1446,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                 n_scanned += 1
                 t, rho_y, rho_z, px, pz, f0, in0 = scan_sample(tf, k, sigma, Yw, Zw, lx, ly, lz, D, rdY, rdZ, cg,
                                                                sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                               rdx, o_rc, o_dz)
+                                                               rdx, o_rc)
             if fast and (k - k_from) % SCAN_BLOCK == 0 and k + SCAN_BLOCK < k_to:
                 c_t, c_ry, c_rz, c_px, c_pz, c_f0, c_in, excess, cls, near_lo, near_hi = block_test(
                     tf, tin, k, px, pz, f0, in0, t, coarse, track_near, near_lo, near_hi, sigma, Yw, Zw, lx, ly, lz,
@@ -1461,7 +1460,7 @@ def segment_search(tf: ti.template(), tin: ti.template(), out: ti.template(), i_
                                                                                  rdx, o_dz) < WARM_WINDOW):
                 near_lo = ti.min(near_lo, k)
                 near_hi = ti.max(near_hi, k)
-            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, o_dz, px, pz, f0, in0, cg, sg, it_v)
+            lam_v, in_v = vertical_penetration(tf, nr, rx0, rdx, o_rc, px, pz, f0, in0, cg, sg, it_v)
             if in_v == 1 and lam_v > lam_max:
                 lam_max = lam_v
             pen = in_v == 1 and lam_v > 0.0
@@ -1605,7 +1604,7 @@ def wheel_contacts(tf: ti.template(), tin: ti.template(), out: ti.template(), wa
                 k_ref = (near_lo + near_hi) // 2
                 _t, _ry, _rz, px_ref, _pz, _f0, _in = scan_sample(tf, k_ref, sigma, Yw, Zw, lx, ly, lz, 1.0 - lx * lx,
                                                                   rdY, rdZ, cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0,
-                                                                  rz0, nr, rx0, rdx, o_rc, o_dz)
+                                                                  rz0, nr, rx0, rdx, o_rc)
                 window_maxima(tf, tin, warm, i_case, side, near_lo, near_hi, k_ref, px_ref, WARM_WINDOW, TRACK_SWEEP,
                               sigma, lx, ly, lz, cg, sg)
         elif n_found == 0:

@@ -300,7 +300,7 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
     float_blocks = {
         "w_h": wheel.h_mm * 1e-3, "w_slope": wheel.slope, "w_kappa": wheel.curvature_per_m,
         "r_z": rail.h_mm * 1e-3, "r_dz": rail.slope, "r_kappa": rail.curvature_per_m,
-        "r_coef": hermite_coefficients(rail.h_mm * 1e-3, rail.slope, rail.step_mm * 1e-3),
+        "r_coef": window_bounds.hermite_coefficients(rail.h_mm * 1e-3, rail.slope, rail.step_mm * 1e-3),
         "h_g": ht.g, "h_m": ht.m, "h_n": ht.n, "h_s": ht.S, "k_c": kt.C.reshape(-1),
         "w_tv_cum": slope_variation_cumulative(wheel.slope),
         # second derivative of the wheel's radius along the profile, h'' = kappa (1 + h'^2)^1.5
@@ -338,23 +338,6 @@ def build_tables(wheel=None, rail=None, assembly: Assembly | None = None,
                          floats=np.concatenate(parts), ints=np.concatenate(iparts).astype(np.int32))
 
 
-def hermite_coefficients(z: np.ndarray, slope: np.ndarray, dx: float) -> np.ndarray:
-    """The cubic Hermite on heights z and slopes at samples dx apart as per-cell polynomials in the
-    cell's local coordinate t in [0, 1]: row i holds (c0, c1, c2, c3), f = c0 + c1 t + c2 t^2 +
-    c3 t^3 between samples i and i + 1 (the Hermite basis expanded: c0 = z_i, c1 = d_i,
-    c2 = 3 (z_{i+1} - z_i) - 2 d_i - d_{i+1}, c3 = 2 (z_i - z_{i+1}) + d_i + d_{i+1}, d = slope dx);
-    the last row (z_{n-1}, d_{n-1}, 0, 0) continues the profile linearly beyond its end
-    (kernels.contact.rail_profile_at; flattened row by row, 4 n values)."""
-    z = np.asarray(z, float)
-    d = np.asarray(slope, float) * dx
-    c = np.zeros((z.size, 4))
-    c[:, 0] = z
-    c[:, 1] = d
-    c[:-1, 2] = 3.0 * (z[1:] - z[:-1]) - 2.0 * d[:-1] - d[1:]
-    c[:-1, 3] = 2.0 * (z[:-1] - z[1:]) + d[:-1] + d[1:]
-    return c.reshape(-1)
-
-
 def slope_variation_cumulative(slope: np.ndarray) -> np.ndarray:
     """c[k] = sum over samples j < k of |slope[j+1] - slope[j]|: the slope's total variation
     between samples i and k is c[k] - c[i]."""
@@ -364,11 +347,8 @@ def slope_variation_cumulative(slope: np.ndarray) -> np.ndarray:
 def hermite_slope_variation_cumulative(z: np.ndarray, slope: np.ndarray, dx: float, sub: int = 16) -> np.ndarray:
     """Like :func:`slope_variation_cumulative` for the slope of the cubic Hermite interpolant the
     kernels evaluate between samples (its slope may overshoot the sample values)."""
-    z = np.asarray(z, float)
-    d = np.asarray(slope, float) * dx
     u = np.linspace(0.0, 1.0, sub + 1)[None, :]
-    z0, z1, d0, d1 = z[:-1, None], z[1:, None], d[:-1, None], d[1:, None]
-    fp = window_bounds.hermite_slope(z0, z1, d0, d1, u, dx)
+    fp = window_bounds.hermite_slope(window_bounds.hermite_cells(z, slope, dx), u, dx)
     per_interval = np.abs(np.diff(fp, axis=1)).sum(axis=1)
     return np.concatenate([[0.0], np.cumsum(per_interval)])
 

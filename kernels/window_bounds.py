@@ -4,7 +4,8 @@ The certificate (kernels.window_concavity, docs/design.md "the contact searches"
 differences of the local-vertical gap over a window of wheel samples from maxima of profile
 quantities over that window: of the wheel's second difference of radius, slope and their
 differences over a range of samples, of the rail's Hermite curvature and slope over a range of
-its cells. A sparse table answers each such maximum with two lookups: level j holds, for every
+its cells (the Hermite's one home: :func:`hermite_coefficients`, the per-cell polynomials the
+kernels evaluate). A sparse table answers each such maximum with two lookups: level j holds, for every
 start i, the maximum over [i, i + 2^j); the maximum over [a, b] is that of levels
 j = floor(log2(b - a + 1)) at a and at b - 2^j + 1.
 
@@ -52,27 +53,50 @@ def wheel_channels(h_m: np.ndarray, slope: np.ndarray) -> np.ndarray:
     return np.stack([cols[c] for c in range(N_WHEEL_CHANNELS)], axis=1)
 
 
-def hermite_slope(z0, z1, d0, d1, u, dx_m: float):
-    """Slope of the cubic Hermite of kernels.contact.rail_profile_at on a cell (values z0, z1,
-    end slopes times the step d0, d1) at u in [0, 1]."""
-    return ((6 * u**2 - 6 * u) * z0 + (3 * u**2 - 4 * u + 1) * d0 + (-6 * u**2 + 6 * u) * z1
-            + (3 * u**2 - 2 * u) * d1) / dx_m
+def hermite_coefficients(z: np.ndarray, slope: np.ndarray, dx: float) -> np.ndarray:
+    """The rail's cubic Hermite on heights z and slopes at samples dx apart, as the kernels
+    evaluate it (kernels.contact.rail_profile_at): per-cell polynomials in the cell's local
+    coordinate t in [0, 1], row i (c0, c1, c2, c3), f = c0 + c1 t + c2 t^2 + c3 t^3 between samples
+    i and i + 1 (the Hermite basis expanded: c0 = z_i, c1 = d_i, c2 = 3 (z_{i+1} - z_i) - 2 d_i -
+    d_{i+1}, c3 = 2 (z_i - z_{i+1}) + d_i + d_{i+1}, d = slope dx); the last row (z_{n-1}, d_{n-1},
+    0, 0) continues the profile linearly beyond its end. Flattened row by row, 4 n values."""
+    z = np.asarray(z, float)
+    d = np.asarray(slope, float) * dx
+    c = np.zeros((z.size, 4))
+    c[:, 0] = z
+    c[:, 1] = d
+    c[:-1, 2] = 3.0 * (z[1:] - z[:-1]) - 2.0 * d[:-1] - d[1:]
+    c[:-1, 3] = 2.0 * (z[:-1] - z[1:]) + d[:-1] + d[1:]
+    return c.reshape(-1)
+
+
+def hermite_cells(z: np.ndarray, slope: np.ndarray, dx: float) -> np.ndarray:
+    """(n - 1, 4) :func:`hermite_coefficients` of the cells between samples (the linear last row
+    dropped)."""
+    return hermite_coefficients(z, slope, dx).reshape(-1, 4)[:-1]
+
+
+def hermite_slope(cells: np.ndarray, u, dx_m: float):
+    """Slope of the Hermite on its cells (:func:`hermite_cells`) at u in [0, 1] (broadcast against
+    the cells' column)."""
+    c1, c2, c3 = cells[:, 1:2], cells[:, 2:3], cells[:, 3:4]
+    return (c1 + u * (2.0 * c2 + 3.0 * u * c3)) / dx_m
 
 
 def rail_channels(z_m: np.ndarray, slope: np.ndarray, dx_m: float) -> np.ndarray:
     """(n - 1, N_RAIL_CHANNELS) per-cell maxima of the cubic Hermite through the rail samples
-    (kernels.contact.rail_profile_at): its second derivative is linear in each cell, so largest at
-    a cell end; its slope is quadratic, so largest in magnitude at an end or where the second
-    derivative vanishes."""
-    z = np.asarray(z_m, float)
-    d = np.asarray(slope, float) * dx_m
-    z0, z1, d0, d1 = z[:-1], z[1:], d[:-1], d[1:]
-    f2_start = (-6.0 * z0 - 4.0 * d0 + 6.0 * z1 - 2.0 * d1) / dx_m**2
-    f2_end = (6.0 * z0 + 2.0 * d0 - 6.0 * z1 + 4.0 * d1) / dx_m**2
+    (:func:`hermite_coefficients`): its second derivative (2 c2 + 6 c3 t) / dx^2 is linear in each
+    cell, so largest at a cell end; its slope is quadratic, so largest in magnitude at an end or
+    where the second derivative vanishes."""
+    cells = hermite_cells(z_m, slope, dx_m)
+    c2, c3 = cells[:, 2], cells[:, 3]
+    f2_start = 2.0 * c2 / dx_m**2
+    f2_end = (2.0 * c2 + 6.0 * c3) / dx_m**2
     with np.errstate(divide="ignore", invalid="ignore"):
-        u_v = np.where(f2_start != f2_end, f2_start / (f2_start - f2_end), 0.0)
+        u_v = np.where(c3 != 0.0, -c2 / (3.0 * c3), 0.0)
     u_v = np.clip(u_v, 0.0, 1.0)
-    f1 = np.max(np.abs(np.stack([hermite_slope(z0, z1, d0, d1, u, dx_m) for u in (0.0, 1.0, u_v)])), axis=0)
+    f1 = np.max(np.abs(np.concatenate([hermite_slope(cells, u, dx_m) for u in (0.0, 1.0, u_v[:, None])], axis=1)),
+                axis=1)
     return np.stack([np.maximum(f2_start, f2_end), f1], axis=1)
 
 

@@ -75,7 +75,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 for k in range(tin[PI["n_wheel"]]):
                     _t, _ry, _rz, px, pz, f0, _in = scan_sample(tf, k, sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5],
                                                                 cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                                rdx, o_rc, o_dz)
+                                                                rdx, o_rc)
                     if f0 - pz > -WARM_WINDOW or clearance_lower_bound(tf, tin, pz - f0, px, px, nr, rx0, rdx,
                                                                        o_dz) < WARM_WINDOW:
                         k_from = ti.min(k_from, k)
@@ -84,7 +84,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 k_ref = (k_from + k_last) // 2
                 _t, _ry, _rz, px_ref, _pz, _f0, _in = scan_sample(tf, k_ref, sigma, q[0], q[1], lx, ly, lz, D, q[4],
                                                                   q[5], cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0,
-                                                                  nr, rx0, rdx, o_rc, o_dz)
+                                                                  nr, rx0, rdx, o_rc)
                 window_maxima(tf, tin, warm, i, side, k_from, k_last, k_ref, px_ref, WARM_WINDOW, TRACK_SWEEP, sigma,
                               lx, ly, lz, cg, sg)
                 res[i, R["k_from"]] = k_from
@@ -93,7 +93,7 @@ def _probe(tf: ti.types.ndarray(dtype=ti.f64, ndim=1), tin: ti.types.ndarray(dty
                 for k in range(tin[PI["n_wheel"]]):
                     _t, _ry, _rz, px, pz, f0, _in = scan_sample(tf, k, sigma, q[0], q[1], lx, ly, lz, D, q[4], q[5],
                                                                 cg, sg, wx0, wdx, b0, r0, o_h, o_s, ry0, rz0, nr, rx0,
-                                                                rdx, o_rc, o_dz)
+                                                                rdx, o_rc)
                     gap[i, k] = f0 - pz
                     if f0 - pz > gap[i, k_deep]:
                         k_deep = k
